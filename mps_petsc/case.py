@@ -162,12 +162,19 @@ SCHEMA = {
         "restitution": Key(float, 0.2, Range("[0, 1]")),
     },
     "time": {
-        "dt":          Key(float, check=POSITIVE),
+        "dt":          Key(float, check=POSITIVE),        # s; with adaptive, the largest step
         "end":         Key(float, check=POSITIVE),
-        "courant_max": Key(float, 0.2, POSITIVE),
+        # fixed dt: a warning above it; adaptive: the Courant number each step keeps
+        "courant_max": Key(float, 0.2, Range("(0, 1]")),
+        # choose each step's dt from the fastest particle (Courant) and the viscous limit, landing on
+        # every probe sample time so the records stay uniform
+        "adaptive":    Key(bool, False),
     },
     "solver": {
         "options": Key(str, ""),           # PETSc options; the command line wins
+        # rebuild the preconditioner every N steps (1: every step); a new row layout (particles
+        # moving between ranks, rebalancing) always rebuilds it
+        "pc_reuse": Key(int, 1, Range(">= 1")),
     },
     "wavemaker": {
         # the left wall as a piston: X(t) = (S/2)(1 - cos 2 pi t / T) for 0 <= t <= T, then at rest

@@ -52,9 +52,12 @@ def _is_flag(word):
 
 
 class PressureSolver:
-    def __init__(self, comm):
+    def __init__(self, comm, pc_reuse=1):
         self.comm = comm
         self._sizes = None
+        self.pc_reuse = pc_reuse     # rebuild the preconditioner every pc_reuse steps
+        self._age = 0                # solves since the preconditioner was built
+        self.setups = 0
         self.ksp = self._new_ksp()
         self.reasons = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items() if isinstance(v, int)}
 
@@ -107,6 +110,13 @@ class PressureSolver:
                     self.ksp.destroy()
                     self.ksp = self._new_ksp()
                 self._sizes = A.getSizes()
+                self._age = 0
+            if self.pc_reuse > 1:
+                # an old preconditioner for the new matrix: fewer setups, more iterations
+                reuse = 0 < self._age < self.pc_reuse
+                self.ksp.setReusePreconditioner(reuse)
+                self._age = self._age + 1 if reuse or self._age == 0 else 1
+            self.setups += int(self.pc_reuse == 1 or self._age == 1)
             self.ksp.setOperators(A)
             self.ksp.solve(b, p)
             reason = self.ksp.getConvergedReason()

@@ -50,6 +50,22 @@ class Progress:
         sys.stderr.flush()
 
 
+def time_step_problem(case, path):
+    """A fixed dt past the stability limits fails before anything is written (never a silent blow-up)."""
+    from .scene import make_scene
+    t, l0 = case["time"], case["particles"]["l0"]
+    if t["adaptive"]:
+        return None
+    c = make_scene(case).expected_speed * t["dt"] / l0
+    if c > 1:
+        return (f"{path}: time.dt: Courant number {c:.3g} > 1 at the scene's expected speed: particles "
+                f"would cross l0 in a step; use dt <= {t['dt'] / c * t['courant_max']:.3g} or time.adaptive = true")
+    nu = case["physics"]["nu"] if case["physics"]["viscosity"] else 0.0
+    if nu > 0 and t["dt"] > 0.125 * l0**2 / nu:
+        return (f"{path}: time.dt: above the explicit viscous limit 0.125 l0^2/nu = {0.125 * l0**2 / nu:.3g} s")
+    return None
+
+
 def run(case, opts):
     from .cli import error
     from mpi4py import MPI
@@ -57,6 +73,9 @@ def run(case, opts):
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     out = opts["out"]
+    why = time_step_problem(case, opts["case"])
+    if why:
+        return error(why)
     why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
     why = comm.bcast(why, root=0)
     if why:
@@ -75,13 +94,12 @@ def run(case, opts):
     t_start = time.perf_counter()
     sim = Simulation(case, comm)
     c = sim.courant(sim.scene.expected_speed)
-    if rank == 0 and c > case["time"]["courant_max"]:
+    if rank == 0 and c > case["time"]["courant_max"] and not case["time"]["adaptive"]:
         print(f"warning: {opts['case']}: time.dt: Courant number {c:.3f} at the expected speed "
               f"{sim.scene.expected_speed:.3f} m/s is above time.courant_max {case['time']['courant_max']:g}",
               file=sys.stderr)
     warm_up()
     end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
-    n_steps = math.ceil(end / sim.dt - 1e-9)
     meta = {"case": case, "case_file": os.path.abspath(opts["case"]), "ranks": comm.Get_size(),
             "petsc_options": " ".join(opts["petsc"]), "solver": sim.solver.describe(),
             "l0": sim.l0, "dt": sim.dt, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
@@ -93,7 +111,6 @@ def run(case, opts):
                                sim.probes.gauge_names, sim.probes.front, meta)
         snaps = SnapshotWriter(os.path.join(out, "particles.h5"), os.path.join(out, "particles.xdmf"),
                                {"case": case, "l0": sim.l0})
-    probe_every = case["output"]["probe_every"]
     interval = case["output"]["interval"]
     next_snap = 0.0
 
@@ -123,12 +140,12 @@ def run(case, opts):
     progress = Progress(end, rank == 0)
     failure = None
     try:
-        while sim.step_no < n_steps:
-            sim.step()
+        while not sim.done(end):
+            sim.step(end)
             with sim.phase("probes"):
-                if sim.step_no % probe_every == 0:
+                if sim.due_sample():
                     sample()
-            if sim.t >= next_snap - 1e-9 * sim.dt or sim.step_no == n_steps:
+            if sim.t >= next_snap - 1e-9 * sim.dt or sim.done(end):
                 snapshot()
                 next_snap += interval * max(1, math.floor((sim.t - next_snap) / interval + 1e-9) + 1)
                 if rank == 0:
@@ -146,7 +163,8 @@ def run(case, opts):
     summary = {
         "case": case["case"]["name"], "status": "failed" if failure else "ok", "error": failure,
         "particles": sim.n_global, "particles_by_kind": sim.kind_counts, "ranks": comm.Get_size(),
-        "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt, "wall_time_s": wall,
+        "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt_max, "adaptive_dt": sim.adaptive,
+        "dt_min": sim.dt_min, "dt_mean": sim.t / max(sim.step_no, 1), "wall_time_s": wall,
         "step_s": wall / max(sim.step_no, 1), "startup_s": startup,
         "ksp_iterations": {"mean": float(its.mean()), "max": int(its.max())},
         "phase_seconds": phases, "solver": sim.solver.describe(),
@@ -154,7 +172,8 @@ def run(case, opts):
                    for k, (n, u) in enumerate(names)} if rank == 0 else {},
         "owned_per_rank": {"start": sim.counts_at_start, "end": counts_at_end},
         "imbalance": sim.max_imbalance, "imbalance_last": sim.imbalance, "rebalances": sim.rebalances,
-        "max_courant": sim.max_courant, "max_speed": sim.max_courant * sim.l0 / sim.dt, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
+        "max_courant": sim.max_courant, "max_speed": sim.max_speed,
+        "pc_setups": sim.solver.setups, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
     }
     if rank == 0:
         probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=wall, status=summary["status"])

@@ -4,6 +4,7 @@ Per step: migration + halo; explicit viscosity and gravity; ghost refresh; neigh
 predicted positions; collision; number density, free-surface rule and PPE on PETSc; ghost
 pressures; pressure gradient and correction; checks; probes. Each phase is timed.
 """
+import math
 import time
 from collections import defaultdict
 from contextlib import contextmanager
@@ -20,6 +21,7 @@ from .probes import Probes
 from .scene import make_scene
 from .wavemaker import make_wavemaker
 
+DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 
 
@@ -39,7 +41,15 @@ class Simulation:
         self.n0, self.lam = kernels.lattice_constants(m["re_density"], l0)
         self.n0_l, self.lam_l = kernels.lattice_constants(m["re_laplacian"], l0)
         self.lap_coef = 2 * kernels.DIM / (self.lam_l * self.n0_l)
-        self.dt, self.rho = case["time"]["dt"], ph["rho"]
+        tc = case["time"]
+        self.dt, self.rho = tc["dt"], ph["rho"]
+        self.dt_max, self.adaptive, self.courant_target = tc["dt"], tc["adaptive"], tc["courant_max"]
+        # probe rows every probe_every steps of dt_max; adaptive steps land on these times
+        self.sample_interval = case["output"]["probe_every"] * tc["dt"]
+        self.samples_done = 0
+        self.sampled = False
+        self.last_speed = 0.0
+        self.dt_min = tc["dt"]
         self.nu = ph["nu"] if ph["viscosity"] else 0.0
         self.g = ph["g"]
         self.beta = m["beta"]
@@ -53,7 +63,7 @@ class Simulation:
         self.parts = Particles(scene.build(self.slabs.lo, self.slabs.hi))
         self.probes = Probes(case, scene, comm)
         self.wavemaker = make_wavemaker(case)
-        self.solver = PressureSolver(comm)
+        self.solver = PressureSolver(comm, case["solver"]["pc_reuse"])
         self.kind_counts = {KIND_NAMES[k]: int(self.slabs.sum(int(np.sum(self.parts.kind == k))))
                             for k in KIND_NAMES}
         x0, x1, y0, _ = scene.box
@@ -66,7 +76,7 @@ class Simulation:
         self.t, self.step_no = 0.0, 0
         self.timers = defaultdict(float)
         self.ksp_its = []
-        self.max_courant = 0.0
+        self.max_courant = self.max_speed = 0.0
 
     @contextmanager
     def phase(self, name):
@@ -77,8 +87,39 @@ class Simulation:
     def courant(self, speed):
         return speed * self.dt / self.l0
 
+    def viscous_limit(self):
+        """Largest stable explicit viscous step, 0.125 l0^2 / nu (inf without viscosity)."""
+        return 0.125 * self.l0**2 / self.nu if self.nu > 0 else np.inf
+
+    def done(self, end):
+        if self.adaptive:
+            return self.t >= end - 1e-9 * self.dt_max
+        return self.step_no >= math.ceil(end / self.dt_max - 1e-9)
+
+    def due_sample(self):
+        """Whether this step ends on a probe sample time."""
+        return self.sampled if self.adaptive else self.step_no % self.case["output"]["probe_every"] == 0
+
+    def _choose_dt(self, end):
+        """Adaptive dt: keep the Courant number at the fastest speed (last step's, plus what gravity
+        adds in one step) under courant_max and dt under the viscous limit, and split what is left
+        to the next sample time (or the end) into equal steps, so records stay uniform."""
+        mark = min((self.samples_done + 1) * self.sample_interval, end)
+        left = mark - self.t
+        speed = self.last_speed + self.g * self.dt_max
+        limit = min(self.dt_max, self.viscous_limit(),
+                    self.courant_target * self.l0 / speed if speed > 0 else np.inf)
+        if limit < DT_FLOOR * self.dt_max:
+            raise RunError(f"step {self.step_no + 1}, t = {self.t:.5f} s: the adaptive time step would fall to "
+                           f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt (fastest particle "
+                           f"{self.last_speed:.3g} m/s): the flow is blowing up")
+        parts = max(1, math.ceil(left / limit - 1e-9))
+        self.dt = left / parts
+        return mark if parts == 1 else None
+
     # --- one step -------------------------------------------------------------------------
-    def step(self):
+    def step(self, end=np.inf):
+        landing = self._choose_dt(end) if self.adaptive else None
         sl, dt = self.slabs, self.dt
         par = self.case["parallel"]
         if self.size > 1 and self.step_no % par["rebalance_check_every"] == 0:
@@ -151,7 +192,10 @@ class Simulation:
                                       self.case["mps"]["gradient"] == "pmin",
                                       self.case["mps"]["dummy_pressure"], gx, gy)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
-            self.t += dt
+            self.t = landing if landing is not None else self.t + dt
+            self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
+            self.samples_done += int(self.sampled)
+            self.dt_min = min(self.dt_min, dt)
             self.step_no += 1
             self._check(P, "correction", self.t, self.step_no)
 
@@ -202,12 +246,14 @@ class Simulation:
         glob = np.zeros(4)
         self.comm.Allreduce(flags, glob, op=MPI.MAX)
         self.max_courant = max(self.max_courant, self.courant(glob[3]))
+        self.last_speed = glob[3]
+        self.max_speed = max(self.max_speed, glob[3])
         if not glob[:3].any():
             return
         k = int(np.flatnonzero(glob[:3])[0])
         what = ("non-finite value", "particle left the domain",
                 f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.3g} > 1; "
-                "reduce time.dt)")[k]
+                + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"))[k]
         i = np.flatnonzero((bad, out, fast)[k])
         local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "
                  f"u = ({u[i[0]]:.3g}, {v[i[0]]:.3g}) m/s, p = {p[i[0]]:.4g} Pa") if i.size else None

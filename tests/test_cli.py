@@ -95,7 +95,8 @@ def test_solver_failure_exits_3_with_readable_outputs(tmp_path):
     assert json.loads((tmp_path / "summary.json").read_text())["status"] == "failed"
 
 
-def test_blow_up_is_caught_in_its_step(tmp_path):
-    r = mps_flume("run", DAM, "--out", tmp_path, *COARSE, "--end-time", "0.01", "--set", "physics.g=1e300")
-    assert r.returncode == 3, r.stderr
-    assert "step 1," in r.stderr and "particle" in r.stderr
+def test_time_step_past_the_courant_limit_is_refused_before_the_run(tmp_path):
+    # g = 1e300 m/s^2 gives an expected speed that crosses l0 in far less than one step
+    r = mps_flume("run", DAM, "--out", tmp_path / "o", *COARSE, "--end-time", "0.01", "--set", "physics.g=1e300")
+    one_line_error(r, "dam_break.toml: time.dt:", "Courant number", "time.adaptive")
+    assert not (tmp_path / "o").exists()

@@ -4,7 +4,7 @@ Every kernel computes rows i < n_rows (owned particles) from a CSR neighbour lis
 may be ghosts; it filters neighbours by its own radius. No MPI here.
 """
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .particles import FLUID, WALL, DUMMY
 
@@ -29,57 +29,69 @@ def lattice_constants(re_over_l0, l0=1.0):
     return float(w.sum()), float((w * r * r).sum() / w.sum())
 
 
-@njit(cache=True)
-def number_density(x, y, n_rows, ptr, idx, re, out):
-    for i in range(n_rows):
+@njit(cache=True, inline="always")
+def _dist(x, y, i, j):
+    dx = x[j] - x[i]
+    dy = y[j] - y[i]
+    return np.sqrt(dx * dx + dy * dy)
+
+
+@njit(cache=True, parallel=True)
+def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet):
+    """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall)."""
+    for i in prange(n_rows):
         s = 0.0
+        touched = 0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
-            s += weight(np.hypot(x[j] - x[i], y[j] - y[i]), re)
+            r = _dist(x, y, i, j)
+            s += weight(r, re)
+            if kind[j] == FLUID and r <= re:
+                touched = 1
         out[i] = s
+        wet[i] = touched
 
 
-@njit(cache=True)
-def wet(x, y, kind, n_rows, ptr, idx, re, out):
-    """1 where a row has a fluid neighbour within re (a wetted wall particle), else 0."""
-    for i in range(n_rows):
-        out[i] = 0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            if kind[j] == FLUID and np.hypot(x[j] - x[i], y[j] - y[i]) <= re:
-                out[i] = 1
-                break
-
-
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def laplacian(x, y, f, n_rows, ptr, idx, re, coef, out):
     """<lap f>_i = coef * sum_j (f_j - f_i) w_ij, coef = 2d/(lambda n0); over all kinds."""
-    for i in range(n_rows):
+    for i in prange(n_rows):
         s = 0.0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
-            s += (f[j] - f[i]) * weight(np.hypot(x[j] - x[i], y[j] - y[i]), re)
+            s += (f[j] - f[i]) * weight(_dist(x, y, i, j), re)
         out[i] = coef * s
 
 
-@njit(cache=True)
-def explicit_step(x, y, u, v, kind, n_rows, ptr, idx, re, coef, nu, gx, gy, dt):
-    """u* = u + dt (nu lap u + g); r* = r + dt u*, for fluid rows. ptr/idx may be empty if nu == 0."""
-    du = np.zeros(n_rows)
-    dv = np.zeros(n_rows)
-    if nu > 0.0:
-        laplacian(x, y, u, n_rows, ptr, idx, re, coef, du)
-        laplacian(x, y, v, n_rows, ptr, idx, re, coef, dv)
-    for i in range(n_rows):
+@njit(cache=True, parallel=True)
+def viscous_acceleration(x, y, u, v, kind, n_rows, ptr, idx, re, coef, nu, ax, ay):
+    """nu <lap u>_i for fluid rows (both components in one pass), 0 elsewhere."""
+    for i in prange(n_rows):
+        su = 0.0
+        sv = 0.0
+        if kind[i] == FLUID:
+            for k in range(ptr[i], ptr[i + 1]):
+                j = idx[k]
+                w = weight(_dist(x, y, i, j), re)
+                su += (u[j] - u[i]) * w
+                sv += (v[j] - v[i]) * w
+        ax[i] = nu * coef * su
+        ay[i] = nu * coef * sv
+
+
+@njit(cache=True, parallel=True)
+def explicit_step(x, y, u, v, kind, n_rows, ax, ay, gx, gy, dt):
+    """u* = u + dt (a_visc + g); r* = r + dt u*, for fluid rows."""
+    for i in prange(n_rows):
         if kind[i] != FLUID:
             continue
-        u[i] += dt * (nu * du[i] + gx)
-        v[i] += dt * (nu * dv[i] + gy)
+        u[i] += dt * (ax[i] + gx)
+        v[i] += dt * (ay[i] + gy)
         x[i] += dt * u[i]
         y[i] += dt * v[i]
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, dt):
     """Koshizuka's collision model: a fluid particle closer than `dist` to another fluid particle (or
     `wall_dist` to a wall or dummy particle: above l0/2 it cannot slip between two of them) and approaching it
@@ -88,14 +100,18 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
     correction are read, so the result does not depend on the particle order (or rank count)."""
     du = np.zeros(n_rows)
     dv = np.zeros(n_rows)
-    for i in range(n_rows):
+    reach2 = max(dist, wall_dist) ** 2
+    for i in prange(n_rows):
         if kind[i] != FLUID:
             continue
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             rx = x[j] - x[i]
             ry = y[j] - y[i]
-            r = np.hypot(rx, ry)
+            r2 = rx * rx + ry * ry
+            if r2 >= reach2:   # most neighbours: no square root
+                continue
+            r = np.sqrt(r2)
             if r >= (dist if kind[j] == FLUID else wall_dist) or r <= 0.0:
                 continue
             ex = rx / r
@@ -106,33 +122,17 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
             f = (1.0 + restitution) * (0.5 if kind[j] == FLUID else 1.0) * vn
             du[i] -= f * ex
             dv[i] -= f * ey
-    for i in range(n_rows):
+    for i in prange(n_rows):
         u[i] += du[i]
         v[i] += dv[i]
         x[i] += dt * du[i]
         y[i] += dt * dv[i]
 
 
-@njit(cache=True)
-def ppe_count(x, y, n_rows, ptr, idx, re, col, solved, row_nnz):
-    """Entries per PPE row: the diagonal, plus for a solved row its solved neighbours with w > 0."""
-    for i in range(n_rows):
-        if col[i] < 0:
-            row_nnz[i] = 0
-            continue
-        c = 1
-        if solved[i]:
-            for k in range(ptr[i], ptr[i + 1]):
-                j = idx[k]
-                if solved[j] and weight(np.hypot(x[j] - x[i], y[j] - y[i]), re) > 0.0:
-                    c += 1
-        row_nnz[i] = c
-
-
-@njit(cache=True)
-def ppe_fill(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag,
-             indptr, cols, vals):
-    """Rows of -lap p = rhs, columns in global numbering, sorted per row.
+@njit(cache=True, parallel=True)
+def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, slot, cols, vals, count):
+    """Rows of -lap p = rhs, columns in global numbering, sorted per row; row r (particle rows[r])
+    is written at slot[r] (room for its neighbours and the diagonal) and has count[r] entries.
 
     A solved row: -<lap p>_i = coef * sum_j w_ij (p_i - p_j) over pressure-carrying neighbours
     (fluid and wall); a neighbour on the free surface (p = 0) adds to the diagonal only. A
@@ -140,11 +140,9 @@ def ppe_fill(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, shift, dirichl
     and the same size from step to step; `shift` (relative) keeps a cluster without any p = 0
     neighbour non-singular.
     """
-    row = 0
-    for i in range(n_rows):
-        if col[i] < 0:
-            continue
-        a = indptr[row]
+    for r in prange(rows.size):
+        i = rows[r]
+        a = slot[r]
         m = 1
         diag = 0.0
         if solved[i]:
@@ -152,7 +150,7 @@ def ppe_fill(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, shift, dirichl
                 j = idx[k]
                 if kind[j] == DUMMY:
                     continue
-                w = weight(np.hypot(x[j] - x[i], y[j] - y[i]), re)
+                w = weight(_dist(x, y, i, j), re)
                 if w == 0.0:
                     continue
                 diag += coef * w
@@ -162,28 +160,43 @@ def ppe_fill(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, shift, dirichl
                     m += 1
         cols[a] = col[i]
         vals[a] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
-        # insertion sort of the row by column (rows are short)
-        for s in range(a + 1, a + m):
-            cj = cols[s]
-            vj = vals[s]
-            t = s - 1
-            while t >= a and cols[t] > cj:
-                cols[t + 1] = cols[t]
-                vals[t + 1] = vals[t]
-                t -= 1
-            cols[t + 1] = cj
-            vals[t + 1] = vj
-        row += 1
+        _sort_row(cols, vals, a, a + m)
+        count[r] = m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _sort_row(cols, vals, a, b):
+    """Insertion sort of cols[a:b] (carrying vals): O(entries + inversions), and with particles in
+    cell order a row comes nearly sorted (the diagonal first is the main inversion)."""
+    for s in range(a + 1, b):
+        cj = cols[s]
+        vj = vals[s]
+        t = s - 1
+        while t >= a and cols[t] > cj:
+            cols[t + 1] = cols[t]
+            vals[t + 1] = vals[t]
+            t -= 1
+        cols[t + 1] = cj
+        vals[t + 1] = vj
+
+
+@njit(cache=True, parallel=True)
+def compact_rows(slot, count, cols, vals, indptr, out_cols, out_vals):
+    for r in prange(count.size):
+        a, b = slot[r], indptr[r]
+        for k in range(count[r]):
+            out_cols[b + k] = cols[a + k]
+            out_vals[b + k] = vals[a + k]
+
+
+@njit(cache=True, parallel=True)
 def dummy_pressure(x, y, p, kind, n_rows, ptr, idx, rho, g):
     """A dummy particle takes the pressure of its nearest wall particle, continued hydrostatically
     to its own depth (p_w + rho g (y_w - y)), and 0 behind a dry wall. The outer layers then push
     back on water as the wall does: with only the wall layer carrying pressure, a wide gradient
     stencil sees no wall behind it, and squeezed water at a staircase bed slips between wall
     particles into the dummies."""
-    for i in range(n_rows):
+    for i in prange(n_rows):
         if kind[i] != DUMMY:
             continue
         best = np.inf
@@ -199,24 +212,22 @@ def dummy_pressure(x, y, p, kind, n_rows, ptr, idx, rho, g):
         p[i] = max(val, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_dummies, gx, gy):
     """<grad p>_i = (d/n0) sum_j (p_j - p^_i) r_ij w_ij / |r_ij|^2 over the fluid and wall neighbours,
     and the dummies too when they carry pressure; p^_i = p_i (seed) or the minimum over i and those
-    neighbours (Koshizuka's stable form)."""
-    for i in range(n_rows):
+    neighbours (Koshizuka's stable form). One pass: sum p_j r w/r^2 and r w/r^2 apart, then
+    subtract p^_i times the second."""
+    for i in prange(n_rows):
         gx[i] = 0.0
         gy[i] = 0.0
         if kind[i] != FLUID:
             continue
         ph = p[i]
-        if use_pmin:
-            for k in range(ptr[i], ptr[i + 1]):
-                j = idx[k]
-                if (with_dummies or kind[j] != DUMMY) and p[j] < ph and np.hypot(x[j] - x[i], y[j] - y[i]) <= re:
-                    ph = p[j]
         sx = 0.0
         sy = 0.0
+        cx = 0.0
+        cy = 0.0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             if not with_dummies and kind[j] == DUMMY:
@@ -224,20 +235,25 @@ def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_du
             rx = x[j] - x[i]
             ry = y[j] - y[i]
             r2 = rx * rx + ry * ry
-            w = weight(np.sqrt(r2), re)
+            r = np.sqrt(r2)
+            if use_pmin and p[j] < ph and r <= re:
+                ph = p[j]
+            w = weight(r, re)
             if w == 0.0:
                 continue
-            f = (p[j] - ph) * w / r2
-            sx += f * rx
-            sy += f * ry
-        gx[i] = DIM / n0 * sx
-        gy[i] = DIM / n0 * sy
+            f = w / r2
+            sx += p[j] * f * rx
+            sy += p[j] * f * ry
+            cx += f * rx
+            cy += f * ry
+        gx[i] = DIM / n0 * (sx - ph * cx)
+        gy[i] = DIM / n0 * (sy - ph * cy)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def correct(x, y, u, v, kind, gx, gy, n_rows, dt, rho):
     """u' = -(dt/rho) grad p; u += u'; r += dt u' for fluid rows."""
-    for i in range(n_rows):
+    for i in prange(n_rows):
         if kind[i] != FLUID:
             continue
         du = -dt / rho * gx[i]

@@ -9,6 +9,7 @@ KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy"}
 FIELDS = {
     "x": np.float64, "y": np.float64, "u": np.float64, "v": np.float64,
     "p": np.float64, "n": np.float64, "kind": np.int8, "body": np.int8, "gid": np.int64,
+    "ax": np.float64, "ay": np.float64,   # viscous acceleration, computed at the end of a step
 }
 
 
@@ -16,7 +17,9 @@ class Particles:
     """Flat arrays of equal length; rows 0..n_owned-1 are owned, the rest are ghosts."""
 
     def __init__(self, arrays, n_owned=None):
-        self.a = {k: np.ascontiguousarray(arrays[k], dtype=t) for k, t in FIELDS.items()}
+        size = len(arrays["x"])
+        self.a = {k: np.ascontiguousarray(arrays[k] if k in arrays else np.zeros(size), dtype=t)
+                  for k, t in FIELDS.items()}
         self.n_owned = len(self.a["x"]) if n_owned is None else n_owned
 
     def __getattr__(self, name):
@@ -28,3 +31,7 @@ class Particles:
     @property
     def size(self):
         return len(self.a["x"])
+
+    def owned_in_order(self, order):
+        """The owned particles rearranged by `order` (ghosts dropped)."""
+        return Particles({k: v[:self.n_owned][order] for k, v in self.a.items()})

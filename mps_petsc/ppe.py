@@ -51,6 +51,25 @@ def _is_flag(word):
         return True
 
 
+def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag):
+    """CSR of the owned rows: (indptr, cols, vals), columns in global numbering, sorted. One
+    pass writes each row into room for all its neighbours; a copy packs the rows."""
+    rows = np.flatnonzero(col[:n_rows] >= 0)
+    room = ptr[rows + 1] - ptr[rows] + 1
+    slot = np.zeros(rows.size + 1, np.int64)
+    np.cumsum(room, out=slot[1:])
+    it = PETSc.IntType
+    loose_cols, loose_vals = np.empty(slot[-1], it), np.empty(slot[-1])
+    count = np.empty(rows.size, np.int64)
+    kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col.astype(it), solved, DIAGONAL_SHIFT,
+                     dirichlet_diag, slot, loose_cols, loose_vals, count)
+    indptr = np.zeros(rows.size + 1, it)
+    np.cumsum(count, out=indptr[1:])
+    cols, vals = np.empty(indptr[-1], it), np.empty(indptr[-1])
+    kernels.compact_rows(slot, count, loose_cols, loose_vals, indptr, cols, vals)
+    return indptr, cols, vals
+
+
 class PressureSolver:
     def __init__(self, comm, pc_reuse=1):
         self.comm = comm
@@ -74,25 +93,14 @@ class PressureSolver:
     def describe(self):
         return f"{self.ksp.getType()}+{self.ksp.getPC().getType()} rtol={self.ksp.getTolerances()[0]:g}"
 
-    def assemble(self, x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag):
-        """CSR of the owned rows: (indptr, cols, vals), columns in global numbering, sorted."""
-        row_nnz = np.zeros(n_rows, np.int64)
-        kernels.ppe_count(x, y, n_rows, ptr, idx, re, col, solved, row_nnz)
-        row_nnz = row_nnz[col[:n_rows] >= 0]
-        indptr = np.zeros(row_nnz.size + 1, np.int64)
-        np.cumsum(row_nnz, out=indptr[1:])
-        cols = np.empty(indptr[-1], np.int64)
-        vals = np.empty(indptr[-1], np.float64)
-        kernels.ppe_fill(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
-                         indptr, cols, vals)
-        return indptr, cols, vals
-
     def matrix(self, csr, n_global):
         indptr, cols, vals = csr
         m = indptr.size - 1
-        it = PETSc.IntType
-        A = PETSc.Mat().createAIJ(size=((m, n_global), (m, n_global)),
-                                  csr=(indptr.astype(it), cols.astype(it), vals), comm=PETSc.COMM_WORLD)
+        if self.comm.Get_size() == 1:  # PETSc takes the arrays as they are, without a copy
+            A = PETSc.Mat().createAIJWithArrays(size=((m, n_global), (m, n_global)), csr=csr,
+                                                comm=PETSc.COMM_WORLD)
+        else:
+            A = PETSc.Mat().createAIJ(size=((m, n_global), (m, n_global)), csr=csr, comm=PETSc.COMM_WORLD)
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 

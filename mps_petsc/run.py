@@ -163,6 +163,7 @@ def run(case, opts):
     summary = {
         "case": case["case"]["name"], "status": "failed" if failure else "ok", "error": failure,
         "particles": sim.n_global, "particles_by_kind": sim.kind_counts, "ranks": comm.Get_size(),
+        "threads_per_rank": sim.threads,
         "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt_max, "adaptive_dt": sim.adaptive,
         "dt_min": sim.dt_min, "dt_mean": sim.t / max(sim.step_no, 1), "wall_time_s": wall,
         "step_s": wall / max(sim.step_no, 1), "startup_s": startup,

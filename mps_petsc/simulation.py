@@ -14,9 +14,9 @@ from mpi4py import MPI
 
 from . import kernels
 from .decomposition import Slabs, particle_work, slab_edges
-from .neighbors import neighbor_list
+from .neighbors import NeighborSearch, cell_order, neighbor_list
 from .particles import DUMMY, FLUID, KIND_NAMES, WALL, Particles
-from .ppe import PressureSolver, SolveFailed
+from .ppe import PressureSolver, SolveFailed, assemble
 from .probes import Probes
 from .scene import make_scene
 from .wavemaker import make_wavemaker
@@ -29,10 +29,25 @@ class RunError(RuntimeError):
     """A run that went wrong (divergence, NaN, particle out of the domain): says where and when."""
 
 
+def share_cores(comm):
+    """numba threads per rank: one unless NUMBA_NUM_THREADS asks for more, and never more than the
+    node's cores split among its ranks. Ranks are the default way to use cores: on a loaded machine
+    numba's threads wait for each other at every kernel (seen here: 6x slower steps)."""
+    import os
+    import numba
+    node = comm.Split_type(MPI.COMM_TYPE_SHARED)
+    per_rank = max(1, (os.cpu_count() or 1) // node.Get_size())
+    node.Free()
+    asked = numba.config.NUMBA_NUM_THREADS if "NUMBA_NUM_THREADS" in os.environ else 1
+    numba.set_num_threads(max(1, min(per_rank, asked)))
+    return numba.get_num_threads()
+
+
 class Simulation:
     def __init__(self, case, comm=MPI.COMM_WORLD):
         self.case, self.comm = case, comm
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
+        self.threads = share_cores(comm)
         m, ph = case["mps"], case["physics"]
         self.scene = scene = make_scene(case)
         l0 = self.l0 = scene.l0
@@ -64,11 +79,14 @@ class Simulation:
         self.probes = Probes(case, scene, comm)
         self.wavemaker = make_wavemaker(case)
         self.solver = PressureSolver(comm, case["solver"]["pc_reuse"])
+        self.search = None  # after the domain limits: its cells share their origin
+        self.viscous_current = False  # ax, ay hold the viscous acceleration of the current positions
         self.kind_counts = {KIND_NAMES[k]: int(self.slabs.sum(int(np.sum(self.parts.kind == k))))
                             for k in KIND_NAMES}
         x0, x1, y0, _ = scene.box
         pad = (scene.layers + 1) * l0
         self.limits = (x0 - pad, x1 + pad, y0 - pad, y0 + 20 * (scene.box[3] - y0) + pad)
+        self.search = NeighborSearch(self.re_max, (self.limits[0], self.limits[2]))
         self.total_work = self.slabs.sum(float(particle_work(self.parts.kind).sum()))
         self.imbalance = self.max_imbalance = self._imbalance()
         self.rebalances = 0
@@ -119,8 +137,24 @@ class Simulation:
 
     # --- one step -------------------------------------------------------------------------
     def step(self, end=np.inf):
+        """One fractional step. The viscous acceleration was computed at the end of the previous
+        step (particle fields ax, ay, from that step's neighbour list, so one search per step)."""
         landing = self._choose_dt(end) if self.adaptive else None
         sl, dt = self.slabs, self.dt
+        if self.nu > 0 and not self.viscous_current:  # first step: a search at the start positions
+            with self.phase("halo"):
+                self.parts = sl.build_halo(sl.migrate(self.parts))
+            with self.phase("neighbors"):
+                ptr, idx = self.search(self.parts.x, self.parts.y, self.parts.n_owned,
+                                       self.parts.kind[:self.parts.n_owned] == FLUID)
+            with self.phase("other"):
+                self._viscous(self.parts, ptr, idx)
+        P = self.parts
+        with self.phase("other"):
+            kernels.explicit_step(P.x, P.y, P.u, P.v, P.kind, P.n_owned, P.ax, P.ay, 0.0, -self.g, dt)
+            if self.wavemaker:
+                self.wavemaker.move(P, self.t, dt)
+            self._check(P, "explicit step", self.t + dt, self.step_no + 1)
         par = self.case["parallel"]
         if self.size > 1 and self.step_no % par["rebalance_check_every"] == 0:
             with self.phase("halo"):
@@ -128,25 +162,15 @@ class Simulation:
                 self.max_imbalance = max(self.max_imbalance, self.imbalance)
                 if self.imbalance > par["rebalance_threshold"]:
                     self.rebalance()
-        with self.phase("halo"):
-            self.parts = sl.build_halo(sl.migrate(self.parts))
-        P = self.parts
+        with self.phase("halo"):  # owners (in cell order) and ghosts at the predicted positions
+            P = sl.migrate(self.parts)
+            x0, _, y0, y1 = self.limits
+            P = P.owned_in_order(cell_order(P.x, P.y, self.search.cell, x0, y0, y1))
+            self.parts = P = sl.build_halo(P)
         n = P.n_owned
         kind = P.kind[:n]
-        with self.phase("neighbors"):  # the viscous term is needed for fluid rows only
-            ptr, idx = (neighbor_list(P.x, P.y, n, self.re_l, kind == FLUID) if self.nu > 0
-                        else (np.zeros(n + 1, np.int64), np.zeros(0, np.int64)))
-        with self.phase("other"):
-            kernels.explicit_step(P.x, P.y, P.u, P.v, P.kind, n, ptr, idx, self.re_l, self.lap_coef,
-                                  self.nu, 0.0, -self.g, dt)
-            if self.wavemaker:
-                self.wavemaker.move(P, self.t, dt)
-            self._check(P, "explicit step", self.t + dt, self.step_no + 1)
-        with self.phase("halo"):
-            sl.refresh(P, ("x", "y", "u", "v"))
         with self.phase("neighbors"):  # dummies need neighbours only to take their wall's pressure
-            ptr, idx = neighbor_list(P.x, P.y, n, self.re_max,
-                                     None if self.case["mps"]["dummy_pressure"] else kind != DUMMY)
+            ptr, idx = self.search(P.x, P.y, n, None if self.case["mps"]["dummy_pressure"] else kind != DUMMY)
         col_cfg = self.case["collision"]
         if col_cfg["enabled"]:
             with self.phase("other"):
@@ -198,6 +222,18 @@ class Simulation:
             self.dt_min = min(self.dt_min, dt)
             self.step_no += 1
             self._check(P, "correction", self.t, self.step_no)
+        if self.nu > 0:
+            # the next step's viscous term, at the corrected positions, from this step's list: it
+            # misses only pairs that came within re during the correction (w ~ 0 there)
+            with self.phase("halo"):
+                sl.refresh(P, ("x", "y", "u", "v"))
+            with self.phase("other"):
+                self._viscous(P, ptr, idx)
+
+    def _viscous(self, P, ptr, idx):
+        kernels.viscous_acceleration(P.x, P.y, P.u, P.v, P.kind, P.n_owned, ptr, idx, self.re_l,
+                                     self.lap_coef, self.nu, P.ax, P.ay)
+        self.viscous_current = True
 
     def pressure_rows(self, P, ptr, idx):
         """Number density at the predicted positions, and which rows are solved. Every fluid and
@@ -207,13 +243,12 @@ class Simulation:
         not applied to walls, whose missing neighbours are the dry side, not a surface. A p = 0 wall
         next to squeezed water would pull it into the bed, as seen at the flume's shoreline."""
         n = P.n_owned
-        kernels.number_density(P.x, P.y, n, ptr, idx, self.re_n, P.n)
+        wet = np.empty(n, np.int8)
+        kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet)
         rows = P.kind[:n] != DUMMY
         m_local = int(rows.sum())
         col = np.full(P.size, -1, np.int64)
         col[:n][rows] = self.slabs.exscan(m_local) + np.arange(m_local)
-        wet = np.zeros(n, np.int8)
-        kernels.wet(P.x, P.y, P.kind, n, ptr, idx, self.re_n, wet)
         fluid = P.kind[:n] == FLUID
         solved = np.zeros(P.size, np.int8)
         solved[:n] = (fluid & (P.n[:n] >= self.beta * self.n0)) | ((P.kind[:n] == WALL) & (wet == 1))
@@ -224,7 +259,7 @@ class Simulation:
         Dirichlet rows; on walls only compression counts (a wetted wall's deficit is its dry side).
         The ghosts' col and solved must be current."""
         n = P.n_owned
-        csr = self.solver.assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
+        csr = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
                                    self.lap_coef * self.n0_l)
         excess = (P.n[:n][rows] - self.n0) / self.n0
         excess = np.where(P.kind[:n][rows] == WALL, np.maximum(excess, 0.0), excess)
@@ -312,19 +347,16 @@ def warm_up():
     kind = np.zeros(n, np.int8)
     kind[:16] = 1
     kind[:8] = 2
-    u, v, p, nd = np.zeros(n), np.zeros(n), np.linspace(0, 1, n), np.zeros(n)
+    u, v, p, nd, ax, ay = np.zeros(n), np.zeros(n), np.linspace(0, 1, n), np.zeros(n), np.zeros(n), np.zeros(n)
     ptr, idx = neighbor_list(x, y, n, 0.25)
-    kernels.explicit_step(x, y, u, v, kind, n, ptr, idx, 0.25, 1.0, 1e-6, 0.0, -9.81, 1e-3)
+    kernels.viscous_acceleration(x, y, u, v, kind, n, ptr, idx, 0.25, 1.0, 1e-6, ax, ay)
+    kernels.explicit_step(x, y, u, v, kind, n, ax, ay, 0.0, -9.81, 1e-3)
     kernels.collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3)
-    kernels.number_density(x, y, n, ptr, idx, 0.21, nd)
-    kernels.wet(x, y, kind, n, ptr, idx, 0.21, np.zeros(n, np.int8))
+    wet = np.zeros(n, np.int8)
+    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet)
     col = np.arange(n, dtype=np.int64)
     solved = (np.arange(n) % 3 > 0).astype(np.int8)
-    nnz = np.zeros(n, np.int64)
-    kernels.ppe_count(x, y, n, ptr, idx, 0.25, col, solved, nnz)
-    indptr = np.concatenate([[0], np.cumsum(nnz)])
-    kernels.ppe_fill(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1e-8, 1.0, indptr,
-                     np.empty(indptr[-1], np.int64), np.empty(indptr[-1]))
+    assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0)
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy)

@@ -42,8 +42,9 @@ def test_number_density_of_interior_is_n0(re_l0):
     x, y = lattice()
     re = re_l0 * L0
     ptr, idx = neighbor_list(x, y, x.size, re)
-    n = np.empty(x.size)
-    kernels.number_density(x, y, x.size, ptr, idx, re, n)
+    n, wet = np.empty(x.size), np.empty(x.size, np.int8)
+    kernels.number_density(x, y, np.zeros(x.size, np.int8), x.size, ptr, idx, re, n, wet)
+    assert wet.all()  # every particle here is fluid with fluid neighbours
     n0, _ = kernels.lattice_constants(re_l0, L0)
     inner = interior(x, y, re)
     assert inner.size > 0

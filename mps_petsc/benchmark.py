@@ -1,6 +1,7 @@
 """Benchmarks (not tests): dam-break runs at a given resolution and rank count, timed phases.
 
-    python -m mps_petsc.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30]
+    python -m mps_petsc.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
+    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1]
     python -m mps_petsc.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
 Time loop only (start-up and numba compilation are reported apart). Ranks beyond the machine's
 cores run oversubscribed: they check correctness, their times mean nothing.
@@ -13,14 +14,18 @@ import sys
 import tempfile
 
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
-CASE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases", "dam_break.toml")
+CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases")
+CASE = os.path.join(CASES, "dam_break.toml")
+FLUME = os.path.join(CASES, "flume_s30_T10.toml")
 
 
-def run_one(cells, ranks, steps, out, extra=()):
-    """The dam break at l0 = a/cells, dt scaled to keep the case's Courant number; its summary."""
-    l0, dt = 0.146 / cells, 0.0005 * 20 / cells
+def run_one(cells, ranks, steps, out, extra=(), case=CASE, l0=None, dt=None):
+    """The dam break at l0 = a/cells, dt scaled to keep the case's Courant number (or the case
+    given at l0, dt); its summary."""
+    if l0 is None:
+        l0, dt = 0.146 / cells, 0.0005 * 20 / cells
     cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), os.path.join(os.path.dirname(sys.executable), "mps-flume"),
-           "run", CASE, "--out", out, "--overwrite", "--set", f"particles.l0={l0}", "--set", f"time.dt={dt}",
+           "run", case, "--out", out, "--overwrite", "--set", f"particles.l0={l0}", "--set", f"time.dt={dt}",
            "--set", "output.interval=100", "--end-time", str(dt * steps), *extra]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode:
@@ -30,17 +35,24 @@ def run_one(cells, ranks, steps, out, extra=()):
 
 
 def phases(args, tmp):
-    print(f"{'particles':>9} {'ranks':>5} {'ms/step':>8} " + " ".join(f"{p:>9}" for p in PHASES)
-          + f" {'solve %':>7} {'KSP it':>6} {'start-up s':>10}")
-    for cells in args.cells:
-        for ranks in args.ranks:
-            s = run_one(cells, ranks, args.steps, os.path.join(tmp, f"{cells}-{ranks}"))
-            ph, n = s["phase_seconds"], s["steps"]
-            print(f"{s['particles']:>9} {ranks:>5} {1e3 * s['step_s']:>8.1f} "
-                  + " ".join(f"{1e3 * ph[p] / n:>9.2f}" for p in PHASES)
-                  + f" {100 * ph['solve'] / s['wall_time_s']:>7.0f} {s['ksp_iterations']['mean']:>6.1f}"
-                  f" {s['startup_s']:>10.1f}")
-    print("phase columns: ms per step, maximum over ranks; time loop only")
+    print(f"{'particles':>9} {'re/l0':>5} {'ranks':>5} {'ms/step':>8} " + " ".join(f"{p:>9}" for p in PHASES)
+          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10}")
+    runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what == "flume"
+            else [dict(cells=c) for c in args.cells])
+    for spec in runs:
+        for re in args.re:
+            for ranks in args.ranks:
+                extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}")
+                s = run_one(spec.get("cells"), ranks, args.steps, os.path.join(tmp, f"{re}-{ranks}"), extra,
+                            spec.get("case", CASE), spec.get("l0"), spec.get("dt"))
+                ph, n = s["phase_seconds"], s["steps"]
+                rest = sum(ph[p] for p in PHASES if p != "solve")
+                print(f"{s['particles']:>9} {re:>5g} {ranks:>5} {1e3 * s['step_s']:>8.1f} "
+                      + " ".join(f"{1e3 * ph[p] / n:>9.2f}" for p in PHASES)
+                      + f" {rest / ph['solve']:>10.2f} {s['ksp_iterations']['mean']:>6.1f}"
+                      f" {s['particles'] * n / s['wall_time_s'] / ranks:>14.0f} {s['startup_s']:>10.1f}")
+    print("phase columns: ms per step, maximum over ranks; time loop only; rest/solve: every phase but "
+          "the KSP solve over the solve")
 
 
 def scaling(args, tmp):
@@ -61,15 +73,19 @@ def scaling(args, tmp):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("phases", "scaling"))
+    ap.add_argument("what", choices=("phases", "flume", "scaling"))
+    ap.add_argument("--re", type=float, nargs="+", default=[4.0], help="re/l0 of both radii")
+    ap.add_argument("--l0", type=float, default=0.02, help="flume spacing (0.02: ~74k particles)")
+    ap.add_argument("--dt", type=float, default=0.002)
     ap.add_argument("--cells", type=int, nargs="+", help="a / l0 of the dam break (90: ~20k, 175: ~70k particles)")
     ap.add_argument("--ranks", type=int, nargs="+")
     ap.add_argument("--steps", type=int)
     args = ap.parse_args()
-    default = {"phases": ([90, 175], [1, 2], 30), "scaling": ([175], [1, 2, 3, 4], 20)}[args.what]
+    default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20),
+               "scaling": ([175], [1, 2, 3, 4], 20)}[args.what]
     args.cells, args.ranks, args.steps = args.cells or default[0], args.ranks or default[1], args.steps or default[2]
     with tempfile.TemporaryDirectory() as tmp:
-        (phases if args.what == "phases" else scaling)(args, tmp)
+        (scaling if args.what == "scaling" else phases)(args, tmp)
 
 
 if __name__ == "__main__":

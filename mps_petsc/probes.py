@@ -20,8 +20,13 @@ GAUGE_GAP = 1.5  # l0: a larger vertical gap ends the water column
 @njit(cache=True)
 def _pressure_sums(x, y, p, kind, n, px, py, re, out):
     out[:] = 0.0
+    if px.size == 0:
+        return
+    # the probes' box grown by re: most particles are far from every probe (wall probes sit in a line)
+    x0, x1 = px.min() - re, px.max() + re
+    y0, y1 = py.min() - re, py.max() + re
     for i in range(n):
-        if kind[i] == DUMMY:
+        if kind[i] == DUMMY or x[i] < x0 or x[i] > x1 or y[i] < y0 or y[i] > y1:
             continue
         for k in range(px.size):
             dx = x[i] - px[k]

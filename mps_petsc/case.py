@@ -204,6 +204,7 @@ SCHEMA = {
 WATER = {"tank": ("width", "depth"), "dam_break": ("column_width", "column_height"), "flume": ("depth",)}
 DOMAIN_WIDTH = {"tank": "width", "dam_break": "tank_width", "flume": "length"}
 MIN_PARTICLES_ACROSS = 4
+MAX_STEPS = 1e9        # time.end / time.dt: beyond, a run would never end (and counts overflow)
 
 
 # ---------------------------------------------------------------- checking
@@ -343,10 +344,19 @@ def _enough_particles(case):
                                   f"({scene[key]!r}); need at least {MIN_PARTICLES_ACROSS}")
 
 
+def _flume_wall_above_water(case):
+    scene = case["scene"]
+    if scene["kind"] == "flume" and wall_foot(scene) + scene["wall_height"] <= scene["depth"]:
+        _fail("scene.wall_height", f"the wall's top ({wall_foot(scene):.4g} m foot + {scene['wall_height']!r} m) "
+                                   f"must be above the still water (scene.depth {scene['depth']!r} m)")
+
+
 def _end_after_dt(case):
     t = case["time"]
     if t["end"] < t["dt"]:
         _fail("time.end", f"must be >= time.dt ({t['dt']!r}), got {t['end']!r}")
+    if t["end"] / t["dt"] > MAX_STEPS:
+        _fail("time.end", f"{t['end'] / t['dt']:.3g} steps of time.dt ({t['dt']!r}); at most {MAX_STEPS:.0e}")
 
 
 def _probe_names_unique(case):
@@ -360,12 +370,18 @@ def _probe_names_unique(case):
 
 def _probes_inside(case):
     xmin, xmax, ymin, ymax = domain_box(case)
+    scene = case["scene"]
     for group in ("pressure", "gauge"):
         for i, probe in enumerate(case["probes"][group]):
             for axis, lo, hi in (("x", xmin, xmax), ("y", ymin, ymax)):
                 if axis in probe and not lo <= probe[axis] <= hi:
                     _fail(f"probes.{group}[{i}].{axis}",
                           f"outside the domain [{lo:g}, {hi:g}], got {probe[axis]!r}")
+            if scene["kind"] == "flume" and "y" in probe:
+                bed = min(max((probe["x"] - scene["flat_length"]) / scene["slope"], 0.0), wall_foot(scene))
+                if probe["y"] < bed - 1e-9:
+                    _fail(f"probes.{group}[{i}].y", f"inside the beach: the bed is at {bed:.4g} m at "
+                                                    f"x = {probe['x']!r}, got {probe['y']!r}")
 
 
 def _front_needs_dam_break(case):
@@ -381,14 +397,18 @@ def _piston_fits(case):
         return
     if w["stroke"] <= 0:
         _fail("wavemaker.stroke", f"must be > 0 for a piston, got {w['stroke']!r}")
-    width = case["scene"][DOMAIN_WIDTH[case["scene"]["kind"]]]
+    scene = case["scene"]
+    if scene["kind"] == "flume" and w["stroke"] > scene["flat_length"]:
+        _fail("wavemaker.stroke", f"the piston would cut into the beach: stroke {w['stroke']!r} m "
+                                  f"beyond the {scene['flat_length']!r} m flat bed (scene.flat_length)")
+    width = scene[DOMAIN_WIDTH[scene["kind"]]]
     room = width - 4 * case["particles"]["l0"]
     if w["stroke"] >= room:
         _fail("wavemaker.stroke", f"the piston would reach the far wall: stroke {w['stroke']!r} m "
                                   f"in a {width!r} m tank (keep it below {room:.4g} m)")
 
 
-CROSS_CHECKS = (_scene_fits, _enough_particles, _end_after_dt,
+CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _enough_particles, _end_after_dt,
                 _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits)
 
 

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 
+from . import budget
 from .kernels import lattice_constants
 from .particles import KIND_NAMES
 from .scene import make_scene
@@ -28,6 +29,8 @@ def case_facts(case):
 
 
 def check_report(case, path):
+    """The report's text; CaseError if the case cannot fit in memory (checked before building)."""
+    budget.check_fits(case, path)
     f = case_facts(case)
     s, m, t, l0 = f["scene"], case["mps"], case["time"], f["scene"].l0
     extra_p, extra_g = s.default_probes()
@@ -44,6 +47,7 @@ def check_report(case, path):
         f"  probes     {len(case['probes']['pressure']) + len(extra_p)} pressure, "
         f"{len(case['probes']['gauge']) + len(extra_g)} gauges" + (", front" if case["probes"]["front"] else ""),
         f"  time       dt = {t['dt']:g} s to {t['end']:g} s: {f['steps']} steps",
+        f"  memory     {budget.describe(case)}",
         f"  courant    {f['courant']:.3f} at the expected speed {f['expected_speed']:.3f} m/s "
         f"(limit {t['courant_max']:g})" + ("  WARNING: above the limit" if f["courant"] > t["courant_max"] else ""),
     ]

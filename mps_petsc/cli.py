@@ -138,8 +138,12 @@ def main(argv=None):
         return error(str(e))
     if opts["cmd"] == "check":
         from .check import check_report
+        try:
+            text = check_report(case, opts["case"])
+        except CaseError as e:
+            return error(str(e))
         if is_rank0():
-            print(check_report(case, opts["case"]))
+            print(text)
         return 0
     from .run import run
     return run(case, opts)

@@ -2,6 +2,7 @@
 import json
 import math
 import os
+import resource
 import sys
 import time
 
@@ -14,6 +15,10 @@ def _prepare_out(out, overwrite):
         return f"--out {out}: exists and is not a folder"
     if os.path.isdir(out) and os.listdir(out) and not overwrite:
         return f"--out {out}: folder is not empty (use --overwrite to replace its results)"
+    created, d = [], os.path.abspath(out)
+    while not os.path.exists(d):              # the folders this call makes, undone if it fails
+        created.append(d)
+        d = os.path.dirname(d)
     try:
         os.makedirs(out, exist_ok=True)
         probe = os.path.join(out, ".write-test")
@@ -21,6 +26,11 @@ def _prepare_out(out, overwrite):
             pass
         os.remove(probe)
     except OSError as e:
+        for d in created:
+            try:
+                os.rmdir(d)
+            except OSError:
+                pass
         return f"--out {out}: cannot write there ({e.strerror})"
     if overwrite:
         for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json"):
@@ -57,18 +67,28 @@ def run(case, opts):
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     out = opts["out"]
-    why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
-    why = comm.bcast(why, root=0)
+    # every refusal (exit 2) comes before the output folder exists: ranks and memory, PETSc flags
+    from . import budget
+    why = budget.refusal(case, opts["case"], comm)
     if why:
         return error(why)
-
     import petsc4py
     petsc4py.init([sys.argv[0]] + opts["petsc"], comm=comm)
-    from . import ppe
+    from . import petsc_options, ppe
     try:
         ppe.apply_case_options(case["solver"]["options"], opts["case"])
     except ValueError as e:
         return error(str(e))
+    if why := petsc_options.check(comm, case["solver"]["options"]):
+        return error(f"{opts['case']}: {why}")
+    why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
+    why = comm.bcast(why, root=0)
+    if why:
+        return error(why)
+    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
+    if rank == 0:
+        print(f"{case['case']['name']}: {budget.steps(case, end):.0f} steps; memory "
+              f"{budget.describe(case, comm.Get_size())}", flush=True)
     from .io import ProbeWriter, SnapshotWriter, write_json_atomic
     from .simulation import RunError, Simulation, warm_up
 
@@ -80,7 +100,6 @@ def run(case, opts):
               f"{sim.scene.expected_speed:.3f} m/s is above time.courant_max {case['time']['courant_max']:g}",
               file=sys.stderr)
     warm_up()
-    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
     n_steps = math.ceil(end / sim.dt - 1e-9)
     meta = {"case": case, "case_file": os.path.abspath(opts["case"]), "ranks": comm.Get_size(),
             "petsc_options": " ".join(opts["petsc"]), "solver": sim.solver.describe(),
@@ -154,6 +173,9 @@ def run(case, opts):
                    for k, (n, u) in enumerate(names)} if rank == 0 else {},
         "owned_per_rank": {"start": sim.counts_at_start, "end": counts_at_end},
         "imbalance": sim.max_imbalance, "imbalance_last": sim.imbalance, "rebalances": sim.rebalances,
+        # ru_maxrss is in KiB on Linux: the largest resident set of any rank, over the whole run
+        "peak_rss_bytes": comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, op=MPI.MAX),
+        "memory_estimate_bytes": budget.memory(case, comm.Get_size())["rank0"],
         "max_courant": sim.max_courant, "max_speed": sim.max_courant * sim.l0 / sim.dt, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
     }
     if rank == 0:

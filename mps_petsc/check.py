@@ -50,6 +50,7 @@ def check_report(case, path):
         + (f" at least (adaptive, Courant {t['courant_max']:g})" if t["adaptive"] else ""),
         f"  memory     {budget.describe(case)}",
         f"  courant    {f['courant']:.3f} at the expected speed {f['expected_speed']:.3f} m/s "
-        f"(limit {t['courant_max']:g})" + ("  WARNING: above the limit" if f["courant"] > t["courant_max"] else ""),
+        f"(limit {t['courant_max']:g})" + ("  (adaptive: steps shrink to keep it)" if t["adaptive"] else
+                                            "  WARNING: above the limit" if f["courant"] > t["courant_max"] else ""),
     ]
     return "\n".join(lines)

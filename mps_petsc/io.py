@@ -16,7 +16,7 @@ from xml.sax.saxutils import quoteattr, escape
 import h5py
 import numpy as np
 
-__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "read_probes"]
+__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "read_probes", "fsync_path"]
 
 # Root attribute listing which attributes were JSON-encoded, so decoding is exact
 # (a user string that happens to look like JSON stays a string).
@@ -54,6 +54,15 @@ def _replace_atomic(path, text: str):
         except FileNotFoundError:
             pass
         raise
+
+
+def fsync_path(path):
+    """Push a file's (or folder's) written pages to the disk: h5py's flush only reaches the OS."""
+    fd = os.open(os.fspath(path), os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def write_json_atomic(path, data: dict):
@@ -106,10 +115,13 @@ class ProbeWriter:
 
     Samples are buffered in fixed-size arrays and appended to the datasets every `buffer`
     samples, so memory stays bounded whatever the run length.
+
+    resume_at=t (a restart): reopen the existing file, keep the samples with time <= t (after
+    cutting every series to the common length a kill may have left) and append after them.
     """
 
     def __init__(self, path, pressure_names, gauge_names, front: bool, attrs: dict,
-                 buffer: int = 200):
+                 buffer: int = 200, resume_at: float | None = None):
         self.pressure_names = [str(n) for n in pressure_names]
         self.gauge_names = [str(n) for n in gauge_names]
         for names, what in ((self.pressure_names, "pressure probe"), (self.gauge_names, "gauge")):
@@ -128,6 +140,9 @@ class ProbeWriter:
         self._e = np.empty((self._cap, len(self.gauge_names)))
         self._fr = np.empty(self._cap)
 
+        if resume_at is not None:
+            self._reopen(path, attrs, resume_at)
+            return
         self._f = h5py.File(path, "w")
         try:
             _set_attrs(self._f, attrs or {})
@@ -148,6 +163,31 @@ class ProbeWriter:
             if self._dfr is not None:
                 self._dfr.attrs["units"] = "m"
             self._f.flush()
+        except BaseException:
+            self._f.close()
+            raise
+
+    def _reopen(self, path, attrs, t_keep):
+        self._f = h5py.File(path, "r+")
+        try:
+            f = self._f
+            have = (list(f["pressure"]), list(f["eta"]), "front" in f)
+            if have != (self.pressure_names, self.gauge_names, self.front):
+                raise ValueError(f"{path}: holds probes {have[0]}, gauges {have[1]}, front {have[2]}, "
+                                 f"not {self.pressure_names}, {self.gauge_names}, {self.front}")
+            self._dt, self._dfr = f["time"], f["front"] if self.front else None
+            self._dp = [f["pressure"][n] for n in self.pressure_names]
+            self._de = [f["eta"][n] for n in self.gauge_names]
+            every = [self._dt, *self._dp, *self._de] + ([self._dfr] if self.front else [])
+            n = min(d.shape[0] for d in every)
+            keep = int(np.searchsorted(self._dt[:n], t_keep, side="right"))  # time is increasing
+            for d in every:
+                d.resize((keep,))
+            self._written = keep
+            for k in list(f.attrs):  # the last segment's closing attributes no longer hold
+                del f.attrs[k]
+            _set_attrs(f, attrs or {})
+            f.flush()
         except BaseException:
             self._f.close()
             raise
@@ -190,12 +230,15 @@ class ProbeWriter:
         self._f.flush()
         self._written, self._k = b, 0
 
-    def flush(self):
-        """Write buffered samples and flush HDF5: the file on disk then holds every sample so far."""
+    def flush(self, sync=False):
+        """Write buffered samples and flush HDF5: the file on disk then holds every sample so far
+        (sync: also on the disk, not only in the OS's cache)."""
         if self._f is None:
             return
         self._write_buffer()
         self._f.flush()
+        if sync:
+            fsync_path(self._f.filename)
 
     def close(self, **final_attrs):
         if self._f is None:
@@ -255,9 +298,13 @@ class SnapshotWriter:
     `connectivity` (0..n-1) is required because ParaView's XDMF3 reader reads Polyvertex point
     ids from the Topology data (it does not generate them); it is hard-linked to the previous
     snapshot's when the particle count is unchanged, so it usually costs nothing.
+
+    resume_at=t (a restart): reopen the existing file, drop the snapshots after t (and any a kill
+    left incomplete), rewrite the XDMF and add new snapshots after the kept ones. HDF5 does not
+    reclaim the space of dropped snapshots; `h5repack` does if it matters.
     """
 
-    def __init__(self, h5_path, xdmf_path, attrs: dict, compression=None):
+    def __init__(self, h5_path, xdmf_path, attrs: dict, compression=None, resume_at: float | None = None):
         self.h5_path = os.fspath(h5_path)
         self.xdmf_path = os.fspath(xdmf_path)
         # XDMF references the h5 relative to its own folder so the run folder can be moved
@@ -268,15 +315,33 @@ class SnapshotWriter:
         # light per-snapshot description for regenerating the XDMF (no array data kept)
         self._index: list[dict] = []
         self._last_conn = None  # (n, dataset path) for hard-linking
-        self._f = h5py.File(self.h5_path, "w")
+        self._f = h5py.File(self.h5_path, "w" if resume_at is None else "r+")
         try:
             _set_attrs(self._f, attrs or {})
-            self._f.create_group("snapshots")
+            if resume_at is None:
+                self._f.create_group("snapshots")
+            else:
+                self._keep_until(resume_at)
             self._f.flush()
             self._write_xdmf()
         except BaseException:
             self._f.close()
             raise
+
+    def _keep_until(self, t_keep):
+        snaps = self._f["snapshots"]
+        for name in sorted(snaps):
+            g = snaps[name]
+            complete = "time" in g.attrs and "step" in g.attrs and all(
+                k in g for k in ("x", "y", "xyz", "connectivity"))
+            if not complete or g.attrs["time"] > t_keep or name != f"{len(self._index):06d}":
+                del snaps[name]
+                continue
+            conn = g["connectivity"]
+            fields = [(k, _xdmf_number_type(d.dtype)) for k, d in g.items() if k not in ("x", "y") + _RESERVED]
+            self._index.append({"name": name, "time": float(g.attrs["time"]), "step": int(g.attrs["step"]),
+                                "n": g["x"].shape[0], "conn": _xdmf_number_type(conn.dtype), "fields": fields})
+            self._last_conn = (g["x"].shape[0], f"{g.name}/connectivity")
 
     @property
     def n_snapshots(self) -> int:
@@ -305,7 +370,7 @@ class SnapshotWriter:
             raise ValueError(f"fields differ in length from x ({n}): {bad}")
 
         gname = f"{len(self._index):06d}"
-        g = self._f["snapshots"].create_group(gname)
+        g = self._f["snapshots"].create_group(gname, track_order=True)  # fields keep their order
         g.attrs["time"] = float(t)
         g.attrs["step"] = int(step)
         ds = lambda name, a: g.create_dataset(name, data=a, compression=self._compression)  # noqa: E731
@@ -357,6 +422,11 @@ class SnapshotWriter:
             out.append('   </Grid>')
         out += ['  </Grid>', ' </Domain>', '</Xdmf>', '']
         _replace_atomic(self.xdmf_path, "\n".join(out))
+
+    def sync(self):
+        """Every snapshot so far on the disk (each write already flushed it to the OS)."""
+        if self._f is not None:
+            fsync_path(self.h5_path)
 
     def close(self):
         if self._f is None:

@@ -190,6 +190,7 @@ SCHEMA = {
     "output": {
         "interval":    Key(float, 0.05, POSITIVE),    # s between particle snapshots
         "probe_every": Key(int, 1, Range(">= 1")),    # steps between probe rows
+        "checkpoint_interval": Key(float, 0.0, Range(">= 0")),  # s between checkpoints; 0: at the end, on signals
     },
     "probes": {
         "front":    Key(bool, False),

@@ -1,10 +1,16 @@
 """mps-flume: run, check, report, stabilize.
 
-    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [PETSc flags]
+    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...]
+                  [--checkpoint-wall S] [--restart] [PETSc flags]
     mps-flume check CASE [--set ...]
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
+
+A run writes DIR/checkpoint.h5 at its end, every output.checkpoint_interval simulated seconds,
+every --checkpoint-wall S seconds of wall-clock time, and on SIGTERM/SIGINT (then exits 143/130).
+--restart continues the run in DIR from it: the same command line (CASE and its --set options),
+plus --restart and, to go on past the old end, a later --end-time.
 
 Words that start with a single dash (-ksp_type cg, -pc_type gamg, -log_view) go to PETSc
 untouched; bad input gives one line `error: ...` and exit 2, a run that goes wrong exit 3.
@@ -53,8 +59,8 @@ def parse(argv):
         raise UsageError(f"unknown command {cmd!r}\n{USAGE}")
     opts = {"cmd": cmd, "case": None, "out": None, "overwrite": False, "end_time": None, "set": [],
             "petsc": petsc, "half_width": None, "median_window": None, "impulsive_window": None,
-            "threshold": None}
-    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set"}
+            "threshold": None, "restart": False, "checkpoint_wall": None}
+    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set", "--checkpoint-wall": "checkpoint_wall"}
     if cmd == "stabilize":
         flags_with_value = {"--out": "out", "--half-width": "half_width", "--median-window": "median_window",
                             "--impulsive-window": "impulsive_window", "--threshold": "threshold"}
@@ -79,6 +85,8 @@ def parse(argv):
                 opts[name] = value
         elif w == "--overwrite":
             opts["overwrite"] = True
+        elif w == "--restart" and cmd == "run":
+            opts["restart"] = True
         elif w.startswith("--"):
             raise UsageError(f"{w}: unknown flag")
         elif opts["case"] is None:
@@ -100,6 +108,15 @@ def parse(argv):
                 raise UsageError(f"{flag}: expected a number, got {opts[key]!r}") from None
             if not (0 < opts[key] < float("inf")):
                 raise UsageError(f"{flag}: must be > 0 and finite, got {opts[key]}")
+    if opts["restart"] and opts["overwrite"]:
+        raise UsageError("--restart: continues the run in --out, which --overwrite would delete")
+    if opts["checkpoint_wall"] is not None:
+        try:
+            opts["checkpoint_wall"] = float(opts["checkpoint_wall"])
+        except ValueError:
+            raise UsageError(f"--checkpoint-wall: expected a number of seconds, got {opts['checkpoint_wall']!r}") from None
+        if not 0 < opts["checkpoint_wall"] < float("inf"):
+            raise UsageError(f"--checkpoint-wall: must be > 0 and finite, got {opts['checkpoint_wall']}")
     if opts["end_time"] is not None:
         try:
             opts["end_time"] = float(opts["end_time"])

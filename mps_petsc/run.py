@@ -2,6 +2,7 @@
 import json
 import math
 import os
+import signal
 import sys
 import time
 
@@ -23,7 +24,8 @@ def _prepare_out(out, overwrite):
     except OSError as e:
         return f"--out {out}: cannot write there ({e.strerror})"
     if overwrite:
-        for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json"):
+        for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json", "checkpoint.h5",
+                     "checkpoint.h5.tmp"):
             if os.path.exists(os.path.join(out, name)):
                 os.remove(os.path.join(out, name))
     return None
@@ -32,8 +34,9 @@ def _prepare_out(out, overwrite):
 class Progress:
     """One rank-0 line, redrawn at most twice a second; silent when stderr is not a terminal."""
 
-    def __init__(self, end, enabled):
+    def __init__(self, end, enabled, t_start=0.0):
         self.end, self.enabled, self.t0, self.last = end, enabled and sys.stderr.isatty(), time.time(), 0.0
+        self.t_start = t_start  # a restart's ETA counts from where it began
 
     def update(self, sim, its, final=False):
         now = time.time()
@@ -41,7 +44,8 @@ class Progress:
             return
         self.last = now
         frac = min(sim.t / self.end, 1.0)
-        eta = (now - self.t0) * (1 - frac) / frac if frac > 0 else float("nan")
+        done = sim.t - self.t_start
+        eta = (now - self.t0) * (self.end - sim.t) / done if done > 0 else float("nan")
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
         sys.stderr.write(f"\r[{bar}] t={sim.t:.4f}/{self.end:g} s step {sim.step_no} dt={sim.dt:g} "
                          f"ksp {its:3d} ETA {eta:6.0f} s ")
@@ -54,10 +58,16 @@ def run(case, opts):
     from .cli import error
     from mpi4py import MPI
 
+    from . import checkpoint
+
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     out = opts["out"]
-    why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
+    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
+    restart = opts.get("restart", False)
+    why = header = None
+    if rank == 0:
+        why, header = checkpoint.check_restart(out, case, end) if restart else (_prepare_out(out, opts["overwrite"]), None)
     why = comm.bcast(why, root=0)
     if why:
         return error(why)
@@ -80,7 +90,7 @@ def run(case, opts):
               f"{sim.scene.expected_speed:.3f} m/s is above time.courant_max {case['time']['courant_max']:g}",
               file=sys.stderr)
     warm_up()
-    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
+    loop = checkpoint.restore(out, sim, header) if restart else {}  # the loop's state at the checkpoint
     n_steps = math.ceil(end / sim.dt - 1e-9)
     meta = {"case": case, "case_file": os.path.abspath(opts["case"]), "ranks": comm.Get_size(),
             "petsc_options": " ".join(opts["petsc"]), "solver": sim.solver.describe(),
@@ -88,18 +98,31 @@ def run(case, opts):
             "still_water_level": sim.scene.still_water,
             "eta": "surface elevation above the still-water level (m)", "front": "surge front from the back wall (m)"}
     probes_w = snaps = None
+    resume_at = sim.t if restart else None  # outputs after the checkpoint are dropped
     if rank == 0:
         probes_w = ProbeWriter(os.path.join(out, "probes.h5"), sim.probes.pressure_names,
-                               sim.probes.gauge_names, sim.probes.front, meta)
+                               sim.probes.gauge_names, sim.probes.front, meta, resume_at=resume_at)
         snaps = SnapshotWriter(os.path.join(out, "particles.h5"), os.path.join(out, "particles.xdmf"),
-                               {"case": case, "l0": sim.l0})
+                               {"case": case, "l0": sim.l0}, resume_at=resume_at)
     probe_every = case["output"]["probe_every"]
     interval = case["output"]["interval"]
-    next_snap = 0.0
+    next_snap = loop.get("next_snap", 0.0)
 
     names = [(n, "Pa") for n in sim.probes.pressure_names] + [(n, "m") for n in sim.probes.gauge_names]
-    peaks = np.full(len(names), -np.inf)
-    peak_t = np.zeros(len(names))
+    peaks = np.array(loop.get("peaks", [-np.inf] * len(names)), float)
+    peak_t = np.array(loop.get("peak_t", [0.0] * len(names)), float)
+
+    def flush_outputs():
+        if rank == 0:
+            probes_w.flush(sync=True)
+            snaps.sync()
+
+    keeper = checkpoint.Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
+                               flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
+                                                       "peak_t": peak_t.tolist(), "end_time": end,
+                                                       "probe_samples": probes_w.n_samples if rank == 0 else None})
+    if restart:
+        keeper.note_restart(header, loop, end)
 
     def sample():
         s = sim.probes.sample(sim.parts)
@@ -114,42 +137,54 @@ def run(case, opts):
         if fields is not None:
             snaps.write(sim.t, sim.step_no, fields)
 
-    sample()
-    snapshot()
-    next_snap += interval
+    if not restart:
+        sample()
+        snapshot()
+        next_snap += interval
     startup = time.perf_counter() - t_start
     comm.Barrier()
     t_loop = time.perf_counter()
-    progress = Progress(end, rank == 0)
-    failure = None
+    progress = Progress(end, rank == 0, sim.t)
+    failure, stopped, first_step, t_first = None, 0, sim.step_no, sim.t
+    keeper.start(startup)
     try:
         while sim.step_no < n_steps:
             sim.step()
             with sim.phase("probes"):
                 if sim.step_no % probe_every == 0:
                     sample()
-            if sim.t >= next_snap - 1e-9 * sim.dt or sim.step_no == n_steps:
+            due = sim.t >= next_snap - 1e-9 * sim.dt
+            if due or sim.step_no == n_steps:
                 snapshot()
-                next_snap += interval * max(1, math.floor((sim.t - next_snap) / interval + 1e-9) + 1)
+                if due:  # the run's closing snapshot is extra: a continued run keeps the schedule
+                    next_snap += interval * max(1, math.floor((sim.t - next_snap) / interval + 1e-9) + 1)
                 if rank == 0:
                     probes_w.flush()
+            stopped = keeper.after_step(final=sim.step_no == n_steps)
             if rank == 0:
                 progress.update(sim, sim.ksp_its[-1])
+            if stopped:
+                break
     except RunError as e:
         failure = str(e)
+    finally:
+        keeper.finish()
     wall = time.perf_counter() - t_loop
     phases = sim.phase_seconds()
     counts_at_end = sim.rank_counts()
     if rank == 0:
         progress.update(sim, sim.ksp_its[-1] if sim.ksp_its else 0, final=True)
     its = np.array(sim.ksp_its or [0])
+    whole = keeper.whole_run(wall, phases)  # after restarts the summary covers the whole run
     summary = {
-        "case": case["case"]["name"], "status": "failed" if failure else "ok", "error": failure,
+        "case": case["case"]["name"], "status": "failed" if failure else "interrupted" if stopped else "ok",
+        "error": failure, "stopped_by": signal.Signals(stopped).name if stopped else None,
         "particles": sim.n_global, "particles_by_kind": sim.kind_counts, "ranks": comm.Get_size(),
-        "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt, "wall_time_s": wall,
-        "step_s": wall / max(sim.step_no, 1), "startup_s": startup,
+        "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt, "wall_time_s": whole["wall_time_s"],
+        "step_s": whole["wall_time_s"] / max(sim.step_no, 1), "startup_s": whole["startup_s"],
         "ksp_iterations": {"mean": float(its.mean()), "max": int(its.max())},
-        "phase_seconds": phases, "solver": sim.solver.describe(),
+        "phase_seconds": whole["phase_seconds"], "solver": sim.solver.describe(),
+        "restarts": whole["restarts"], "checkpoints": keeper.describe(),  # this segment's
         "probes": {n: {"max": float(peaks[k]), "t_max": float(peak_t[k]), "unit": u}
                    for k, (n, u) in enumerate(names)} if rank == 0 else {},
         "owned_per_rank": {"start": sim.counts_at_start, "end": counts_at_end},
@@ -157,7 +192,7 @@ def run(case, opts):
         "max_courant": sim.max_courant, "max_speed": sim.max_courant * sim.l0 / sim.dt, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
     }
     if rank == 0:
-        probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=wall, status=summary["status"])
+        probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])
         snaps.close()
         if case["scene"]["kind"] == "flume":
             from .analysis import analyze
@@ -170,11 +205,16 @@ def run(case, opts):
         write_json_atomic(os.path.join(out, "summary.json"), summary)
         if failure:
             print(f"error: {failure} (outputs up to this step are in {out})", file=sys.stderr)
+        elif stopped:
+            print(f"{case['case']['name']}: stopped by {summary['stopped_by']} at step {sim.step_no}, "
+                  f"t = {sim.t:.5f} s; checkpoint in {os.path.join(out, checkpoint.NAME)} (continue with the "
+                  "same command line and --restart)", file=sys.stderr)
         else:
             solve_share = phases["solve"] / wall if wall > 0 else 0.0
+            steps = sim.step_no - first_step
             print(f"{case['case']['name']}: {sim.n_global} particles on {comm.Get_size()} rank(s), "
-                  f"{sim.step_no} steps to t = {sim.t:.4f} s in {wall:.1f} s "
-                  f"({1e3 * summary['step_s']:.2f} ms/step, PPE solve {100 * solve_share:.0f}%), "
+                  f"{steps} steps to t = {sim.t:.4f} s{f' from t = {t_first:.4f} s' if restart else ''} "
+                  f"in {wall:.1f} s ({1e3 * wall / max(steps, 1):.2f} ms/step, PPE solve {100 * solve_share:.0f}%), "
                   f"KSP {sim.solver.describe()} {its.mean():.1f} it/step (max {its.max()}), "
                   f"max Courant {sim.max_courant:.3f}; start-up {startup:.1f} s; results in {out}")
-    return 3 if failure else 0
+    return 3 if failure else 128 + stopped if stopped else 0

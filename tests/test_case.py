@@ -115,7 +115,7 @@ def test_defaults_filled_with_their_types(tmp_path):
                                  "restitution": 0.2}
     assert case["time"]["courant_max"] == 0.2
     assert case["solver"] == {"options": ""}
-    assert case["output"] == {"interval": 0.05, "probe_every": 1}
+    assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}
     assert case["probes"] == {"front": False, "pressure": [], "gauge": []}
     for section, key, kind in [("physics", "rho", float), ("mps", "beta", float),
                                ("physics", "viscosity", bool), ("output", "probe_every", int),

@@ -1,0 +1,313 @@
+"""Checkpoints (DIR/checkpoint.h5): everything a run needs to continue, and the stop on a signal.
+
+Layout: /particles/<field> (every rank's owned particles, rank after rank, each in its own local
+order), /counts (owned per rank), /edges (slab edges), /ksp_its (iterations of every step so far);
+attributes t, step_no, dt, ranks, case (JSON), case_hash, sim and loop (JSON: the Simulation's
+counters, the run loop's state). Rank 0 gathers with Gatherv and writes checkpoint.h5.tmp, fsyncs
+it and renames it over checkpoint.h5, so a kill at any moment leaves the old or the new checkpoint.
+
+Restart at the same rank count gives each rank its own particles in their stored order and the
+same slab edges: the continued run repeats the uninterrupted one bit for bit. At another rank
+count the particles are sorted by global id and handed out by Slabs' work-balancing rule.
+"""
+import hashlib
+import json
+import math
+import os
+import signal
+import time
+
+import h5py
+import numpy as np
+from mpi4py import MPI
+
+from .decomposition import particle_work
+from .io import fsync_path
+from .particles import FIELDS, Particles
+
+NAME = "checkpoint.h5"
+FORMAT = 1
+# keys that may change between the segments of one run: they alter no result already computed
+FREE_KEYS = (("time", "end"), ("output", "checkpoint_interval"))
+
+
+def case_hash(case):
+    """sha256 of the case without FREE_KEYS, canonical JSON (exact float repr)."""
+    return hashlib.sha256(json.dumps(_comparable(case), sort_keys=True).encode()).hexdigest()
+
+
+def _comparable(case):
+    c = {s: dict(v) if isinstance(v, dict) else v for s, v in case.items()}
+    for section, key in FREE_KEYS:
+        c.get(section, {}).pop(key, None)
+    return c
+
+
+def _first_difference(a, b, where=""):
+    """Dotted key of the first difference between two nested dicts, with both values."""
+    for k in sorted(set(a) | set(b)):
+        key = f"{where}.{k}" if where else k
+        if k not in a or k not in b:
+            return key, a.get(k, "(absent)"), b.get(k, "(absent)")
+        if isinstance(a[k], dict) and isinstance(b[k], dict):
+            found = _first_difference(a[k], b[k], key)
+            if found:
+                return found
+        elif a[k] != b[k]:
+            return key, a[k], b[k]
+    return None
+
+
+def read_header(out):
+    """The checkpoint's attributes (no particle data): t, step_no, dt, ranks, case, case_hash, sim,
+    loop. ValueError (one line) when there is none or it cannot be read. Rank 0 only."""
+    path = os.path.join(out, NAME)
+    if not os.path.isfile(path):
+        raise ValueError(f"{out}: --restart: no {NAME} in it (not a run folder, or the run stopped "
+                         "before its first checkpoint)")
+    try:
+        with h5py.File(path, "r") as f:
+            a = f.attrs
+            if a.get("format") != FORMAT:
+                raise ValueError(f"{path}: --restart: checkpoint format {a.get('format')}, this program reads {FORMAT}")
+            return {"t": float(a["t"]), "step_no": int(a["step_no"]), "dt": float(a["dt"]),
+                    "ranks": int(a["ranks"]), "case": json.loads(a["case"]), "case_hash": str(a["case_hash"]),
+                    "sim": json.loads(a["sim"]), "loop": json.loads(a["loop"])}
+    except (OSError, KeyError) as e:
+        raise ValueError(f"{path}: --restart: cannot read the checkpoint ({e})") from None
+
+
+def check_restart(out, case, end):
+    """(why not, header): a restart must continue the same case to a later end. Rank 0 only."""
+    try:
+        h = read_header(out)
+    except ValueError as e:
+        return str(e), None
+    path = os.path.join(out, NAME)
+    if h["case_hash"] != case_hash(case):
+        key, was, now = _first_difference(_comparable(h["case"]), _comparable(case)) or ("?", "?", "?")
+        return (f"{path}: --restart: the checkpoint belongs to another case ({key} = {was!r} there, "
+                f"{now!r} here)"), None
+    if h["t"] >= end - 1e-9 * h["dt"]:
+        return (f"{path}: --end-time: the checkpoint is at t = {h['t']:.6g} s, not before the end time "
+                f"{end:g} s (give a later --end-time)"), None
+    return _outputs_hold(out, h), h
+
+
+def _outputs_hold(out, h):
+    """Why not, if probes.h5 lacks samples the checkpoint counts on, or particles.h5 is unreadable."""
+    probes = os.path.join(out, "probes.h5")
+    try:
+        with h5py.File(probes, "r") as f:  # as ProbeWriter will keep them: the common length, t <= t
+            n = min([f["time"].shape[0]] + [d.shape[0] for g in (f["pressure"], f["eta"]) for d in g.values()]
+                    + ([f["front"].shape[0]] if "front" in f else []))
+            kept = int(np.searchsorted(f["time"][:n], h["t"], side="right"))
+        with h5py.File(os.path.join(out, "particles.h5"), "r") as f:
+            f["snapshots"]
+    except (OSError, KeyError) as e:
+        return f"{out}: --restart: cannot read its outputs ({e})"
+    if kept < h["loop"]["probe_samples"]:
+        return (f"{probes}: --restart: {kept} samples up to t = {h['t']:.6g} s, the checkpoint counts on "
+                f"{h['loop']['probe_samples']}")
+    return None
+
+
+# ---------------------------------------------------------------- write and restore
+def write(out, sim, loop):
+    """Collective: every rank's owned particles and the run's state into out/checkpoint.h5.
+    Returns (seconds, bytes) on rank 0; raises OSError (with where) on every rank if it failed."""
+    t0 = time.perf_counter()
+    comm, rank = sim.comm, sim.rank
+    P, n = sim.parts, sim.parts.n_owned
+    counts = np.array(comm.allgather(n), np.int64)
+    fields = {}
+    for k in FIELDS:
+        a = np.ascontiguousarray(P.a[k][:n])
+        buf = np.empty(int(counts.sum()), a.dtype) if rank == 0 else None
+        comm.Gatherv(a, (buf, counts) if rank == 0 else None, root=0)
+        fields[k] = buf
+    why, size = None, 0
+    if rank == 0:
+        path = os.path.join(out, NAME)
+        tmp = path + ".tmp"
+        try:
+            with h5py.File(tmp, "w") as f:
+                g = f.create_group("particles")
+                for k, a in fields.items():
+                    g.create_dataset(k, data=a)
+                f["counts"] = counts
+                f["edges"] = sim.slabs.edges
+                f["ksp_its"] = np.asarray(sim.ksp_its, np.int64)
+                f.attrs.update({"format": FORMAT, "t": sim.t, "step_no": sim.step_no, "dt": sim.dt,
+                                "ranks": sim.size, "case": json.dumps(sim.case), "case_hash": case_hash(sim.case),
+                                "sim": json.dumps(_sim_state(sim)), "loop": json.dumps(loop)})
+            fsync_path(tmp)
+            os.replace(tmp, path)
+            fsync_path(out)  # the rename itself on the disk
+            size = os.path.getsize(path)
+        except OSError as e:
+            why = f"{path}: cannot write the checkpoint ({e.strerror or e})"
+    why = comm.bcast(why, root=0)
+    if why:
+        raise OSError(why)
+    return time.perf_counter() - t0, size
+
+
+def _sim_state(sim):
+    return {"max_courant": sim.max_courant, "imbalance": sim.imbalance, "max_imbalance": sim.max_imbalance,
+            "rebalances": sim.rebalances, "counts_at_start": sim.counts_at_start}
+
+
+def restore(out, sim, header):
+    """Collective: put the checkpoint's particles and counters into a freshly built Simulation.
+    header is rank 0's read_header (None elsewhere). Returns the loop state on every rank."""
+    comm, rank, size = sim.comm, sim.rank, sim.size
+    h = comm.bcast({k: v for k, v in header.items() if k != "case"} if rank == 0 else None, root=0)
+    same = h["ranks"] == size
+    data = None
+    if rank == 0:
+        with h5py.File(os.path.join(out, NAME), "r") as f:
+            data = {k: f["particles"][k][:] for k in FIELDS}
+            counts, edges, its = f["counts"][:], f["edges"][:], f["ksp_its"][:]
+        if not same:  # sorted by global id; the owners are chosen below, collectively
+            order = np.argsort(data["gid"], kind="stable")
+            data = {k: v[order] for k, v in data.items()}
+    its = comm.bcast(its if rank == 0 else None, root=0)
+    if same:
+        edges = comm.bcast(edges if rank == 0 else None, root=0)
+        sim.slabs.set_edges(edges)
+    else:
+        # rank 0 holds every particle: Slabs' allreduced histogram sees them all
+        everyone = Particles(data if rank == 0 else {k: np.zeros(0, t) for k, t in FIELDS.items()})
+        sim.slabs.set_edges(sim.slabs.balanced_edges(everyone, sim.l0))
+        if rank == 0:
+            owner = sim.slabs.owner(data["x"])
+            order = np.argsort(owner, kind="stable")  # by owner, by global id within a rank
+            data = {k: v[order] for k, v in data.items()}
+            counts = np.bincount(owner, minlength=size)
+    counts = comm.bcast(counts if rank == 0 else None, root=0)
+    mine = {}
+    for k, t in FIELDS.items():
+        mine[k] = np.empty(int(counts[rank]), t)
+        comm.Scatterv((data[k], counts) if rank == 0 else None, mine[k], root=0)
+    sim.parts = Particles(mine)
+    sim.t, sim.step_no, sim.dt = h["t"], h["step_no"], h["dt"]
+    sim.ksp_its = [int(i) for i in its]
+    s = h["sim"]
+    sim.max_courant, sim.rebalances = s["max_courant"], s["rebalances"]
+    if same:
+        sim.imbalance, sim.max_imbalance, sim.counts_at_start = s["imbalance"], s["max_imbalance"], s["counts_at_start"]
+    else:  # a new decomposition: its own balance and start counts
+        work = float(particle_work(sim.parts.kind).sum())
+        sim.imbalance = sim.max_imbalance = comm.allreduce(work, op=MPI.MAX) / (sim.total_work / size)
+        sim.counts_at_start = sim.rank_counts()
+    return h["loop"]
+
+
+def next_after(t, every, eps):
+    """The first multiple of `every` after t (t itself counts as reached within eps)."""
+    return every * (math.floor((t + eps) / every) + 1)
+
+
+# ---------------------------------------------------------------- the run loop's hooks
+class Keeper:
+    """When the run loop writes a checkpoint and what goes in beside the Simulation: the loop's own
+    state (a callable returning a JSON-able dict), after flushing the outputs (a callable); the
+    whole run's times over restarts; the stop on a signal."""
+
+    def __init__(self, out, sim, loop, every, wall_every, flush, state):
+        self.out, self.sim, self.every, self.flush, self.state = out, sim, every, flush, state
+        self.next_t = loop.get("next_ckpt", every)
+        self.totals = loop.get("totals", {"wall_time_s": 0.0, "startup_s": 0.0, "phase_seconds": {},
+                                          "restarts": []})
+        self.stopper = Stopper(sim.comm, wall_every)
+        self.log = []  # (seconds, bytes) of every checkpoint this segment wrote
+        self.startup = self.t_loop = 0.0
+
+    def note_restart(self, header, loop, end):
+        self.totals["restarts"].append({"t": self.sim.t, "step": self.sim.step_no, "ranks": self.sim.size,
+                                        "ranks_before": header["ranks"] if header else None,
+                                        "checkpoint": loop["reason"], "end_time": end})
+
+    def start(self, startup):
+        self.startup, self.t_loop = startup, time.perf_counter()
+        self.stopper.install()
+
+    def finish(self):
+        self.stopper.uninstall()
+
+    def after_step(self, final):
+        """Collective, once a step: checkpoint if due (or final, or signalled); the signal or 0."""
+        sim = self.sim
+        signum, wall_due = self.stopper.poll()
+        eps = 1e-9 * sim.dt
+        t_due = self.every > 0 and sim.t >= self.next_t - eps
+        if t_due:
+            self.next_t = next_after(sim.t, self.every, eps)
+        if signum or wall_due or t_due or final:
+            self.save(f"signal {signal.Signals(signum).name}" if signum else
+                      "interval" if t_due else "wall clock" if wall_due else "end")
+            self.stopper.reset_wall()
+        return signum
+
+    def save(self, reason):
+        """Outputs on the disk first, then the checkpoint that counts on them."""
+        from .simulation import RunError
+        self.flush()
+        sim = self.sim
+        loop = dict(self.state(), next_ckpt=self.next_t, reason=reason,
+                    totals=self.whole_run(time.perf_counter() - self.t_loop, sim.phase_seconds()))
+        try:
+            self.log.append(write(self.out, sim, loop))
+        except OSError as e:
+            raise RunError(f"step {sim.step_no}, t = {sim.t:.5f} s: {e}") from None
+
+    def whole_run(self, wall, phases):
+        """Times of every segment so far, this one's included."""
+        before = self.totals["phase_seconds"]
+        return dict(self.totals, wall_time_s=self.totals["wall_time_s"] + wall,
+                    startup_s=self.totals["startup_s"] + self.startup,
+                    phase_seconds={k: before.get(k, 0.0) + v for k, v in phases.items()})
+
+    def describe(self):
+        return {"written": len(self.log), "write_s_max": max((c[0] for c in self.log), default=0.0),
+                "bytes": self.log[-1][1] if self.log else 0}
+
+
+class Stopper:
+    """SIGTERM and SIGINT only set a flag; poll() (collective, once a step) tells every rank at
+    the same step whether to stop, and whether the wall-clock checkpoint interval has passed
+    (rank 0's clock decides)."""
+
+    SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+    def __init__(self, comm, wall_every=None):
+        self.comm, self.wall_every = comm, wall_every
+        self.signum = 0
+        self.last = time.monotonic()
+        self._old = {}
+
+    def _handler(self, signum, frame):
+        self.signum = self.signum or signum
+
+    def install(self):
+        self.last = time.monotonic()
+        for s in self.SIGNALS:
+            self._old[s] = signal.signal(s, self._handler)
+
+    def uninstall(self):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._old = {}
+
+    def poll(self):
+        """(signal number or 0, wall-clock checkpoint due), the same on every rank."""
+        due = self.comm.Get_rank() == 0 and self.wall_every is not None and \
+            time.monotonic() - self.last >= self.wall_every
+        flags = np.array([self.signum, int(due)], np.int64)
+        glob = np.zeros(2, np.int64)
+        self.comm.Allreduce(flags, glob, op=MPI.MAX)
+        return int(glob[0]), bool(glob[1])
+
+    def reset_wall(self):
+        self.last = time.monotonic()

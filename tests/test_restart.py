@@ -1,0 +1,297 @@
+"""Never lose a run: checkpoints, --restart at the same and another rank count, SIGTERM/SIGINT,
+kill -9, and a restart folder of another case refused. Coarse cases, a few seconds per run."""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import CASES, MPS, ROOT, mps_flume
+from mps_petsc.io import ProbeWriter, SnapshotWriter, read_probes
+
+# the dam break with a probe at the foot of the back wall, under the collapsing column: its
+# pressure changes from the first step (the far wall is reached only near t = 0.22 s)
+END, HALF, LONG = 0.1, 0.05, 1.0
+# Another rank count sums in another order and hypre builds another preconditioner: the runs then
+# differ by what CG at rtol 1e-12 leaves, grown over the steps after the restart (measured: 2e-11,
+# the same as between uninterrupted runs on 1 and 2 ranks). A restart that lost or duplicated a
+# particle, or a step, or the probe state, differs by 1e-3 and more; 1e-8 leaves room for other
+# PETSc/hypre builds. (Through the impact, t > 0.22 s, the difference grows to ~2e-6.)
+OTHER_RANKS_TOL = 1e-8
+
+
+@pytest.fixture(scope="module")
+def DAM(tmp_path_factory):
+    case = tmp_path_factory.mktemp("case") / "dam_break.toml"
+    with open(os.path.join(CASES, "dam_break.toml")) as f:
+        case.write_text(f.read() + '\n[[probes.pressure]]\nname = "base"\nx = 0.0\ny = 0.02\n')
+    return [case, "--set", "particles.l0=0.0146", "--set", "output.interval=0.025", "-ksp_rtol", "1e-12"]
+
+
+def run(dam, d, *args, ranks=None):
+    return mps_flume("run", *dam, "--out", d, *args, ranks=ranks, timeout=180)
+
+
+def ok(r):
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r
+
+
+def series(d):
+    p = read_probes(os.path.join(d, "probes.h5"))
+    out = {f"p:{k}": v for k, v in p["pressure"].items()} | {f"e:{k}": v for k, v in p["eta"].items()}
+    if p["front"] is not None:
+        out["front"] = p["front"]
+    return p["time"], out
+
+
+def largest_difference(a, b, upto=None):
+    """Largest relative difference over the probe series (scale: each series' largest value);
+    upto: b ran to that time only, compared with the same samples of a (runs are deterministic)."""
+    (ta, sa), (tb, sb) = series(a), series(b)
+    if upto is not None:
+        n = int(np.sum(ta <= upto + 1e-12))
+        ta, sa = ta[:n], {k: v[:n] for k, v in sa.items()}
+    assert ta.size == tb.size and np.array_equal(ta, tb), (ta.size, tb.size)
+    assert sa.keys() == sb.keys()
+    return max(np.abs(sa[k] - sb[k]).max() / max(np.abs(sa[k]).max(), 1e-300) for k in sa)
+
+
+def last_snapshot(d):
+    with h5py.File(os.path.join(d, "particles.h5")) as f:
+        g = f["snapshots"][sorted(f["snapshots"])[-1]]
+        return g.attrs["time"], {k: g[k][:] for k in ("gid", "x", "y", "u", "v", "p")}
+
+
+def summary(d):
+    with open(os.path.join(d, "summary.json")) as f:
+        return json.load(f)
+
+
+def checkpoint_t(d):
+    with h5py.File(os.path.join(d, "checkpoint.h5")) as f:
+        return float(f.attrs["t"])
+
+
+@pytest.fixture(scope="module")
+def ref(DAM, tmp_path_factory):
+    """Uninterrupted runs to END on 1 and 2 ranks."""
+    out = {}
+    for ranks in (1, 2):
+        d = tmp_path_factory.mktemp(f"ref{ranks}")
+        ok(run(DAM, d, "--end-time", END, ranks=ranks))
+        out[ranks] = d
+    p = series(out[1])[1]["p:base"]
+    assert p.max() > 1.5 * p[-1] > 1000.0  # Pa: the pressure under the column moves a lot
+    print(f"\nuninterrupted 1 vs 2 ranks: largest relative probe difference {largest_difference(out[1], out[2]):.3g}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def halves(DAM, tmp_path_factory):
+    """Runs stopped by --end-time HALF on 1 and 2 ranks (copied before each use)."""
+    out = {}
+    for ranks in (1, 2):
+        d = tmp_path_factory.mktemp(f"half{ranks}")
+        ok(run(DAM, d, "--end-time", HALF, ranks=ranks))
+        out[ranks] = d
+    return out
+
+
+def copy(src, tmp_path, name="run"):
+    dst = tmp_path / name
+    shutil.copytree(src, dst)
+    return dst
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_restart_same_ranks_repeats_the_run(DAM, ref, halves, tmp_path, ranks):
+    d = copy(halves[ranks], tmp_path)
+    ok(run(DAM, d, "--end-time", END, "--restart", ranks=ranks))
+    diff = largest_difference(ref[ranks], d)
+    print(f"\nrestart at {ranks} rank(s): largest relative probe difference {diff:.3g}")
+    assert diff <= 1e-12
+    (ta, a), (tb, b) = last_snapshot(ref[ranks]), last_snapshot(d)
+    assert ta == tb == pytest.approx(END)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    s = summary(d)
+    assert s["status"] == "ok" and s["steps"] == summary(ref[ranks])["steps"] == 200
+    assert [(r["step"], r["ranks_before"], r["ranks"], r["checkpoint"]) for r in s["restarts"]] == \
+        [(100, ranks, ranks, "end")]
+    # the uninterrupted run's snapshot schedule (HALF is on the output.interval grid)
+    assert snapshot_times(d) == snapshot_times(ref[ranks])
+
+
+@pytest.mark.parametrize("before, after", [(2, 1), (1, 2)])
+def test_restart_other_rank_count(DAM, ref, halves, tmp_path, before, after):
+    d = copy(halves[before], tmp_path)
+    ok(run(DAM, d, "--end-time", END, "--restart", ranks=after))
+    diff = largest_difference(ref[after], d)
+    print(f"\nrestart {before} -> {after} ranks: largest relative probe difference {diff:.3g}")
+    assert diff < OTHER_RANKS_TOL
+    t, snap = last_snapshot(d)
+    assert np.array_equal(snap["gid"], np.arange(snap["gid"].size))  # every particle once
+    s = summary(d)
+    assert s["ranks"] == after and s["restarts"][0]["ranks_before"] == before
+    assert sum(s["owned_per_rank"]["end"]["fluid"]) == s["particles_by_kind"]["fluid"]
+
+
+def snapshot_times(d):
+    with h5py.File(os.path.join(d, "particles.h5")) as f:
+        return [round(float(g.attrs["time"]), 9) for _, g in sorted(f["snapshots"].items())]
+
+
+def popen(dam, d, *args, ranks=None):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", OMP_NUM_THREADS="1")
+    cmd = MPS + ["run", *map(str, dam), "--out", str(d), *map(str, args)]
+    if ranks:
+        cmd = ["mpirun", "--oversubscribe", "-n", str(ranks)] + cmd
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+
+
+def wait_for_checkpoint(proc, d, after=0.0, timeout=120):
+    """Until checkpoint.h5 holds a time > after (it is replaced atomically: always readable)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if proc.poll() is not None:
+            raise AssertionError("the run ended before it was interrupted: " + proc.stderr.read())
+        if os.path.exists(d / "checkpoint.h5") and checkpoint_t(d) > after:
+            return
+        time.sleep(0.01)
+    proc.kill()
+    raise AssertionError("no checkpoint appeared")
+
+
+# interrupted runs aim at LONG (they must not finish), are continued to END and compared
+INTERRUPTED = ["--end-time", LONG, "--set", "output.checkpoint_interval=0.01"]
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_signal_checkpoints_and_resume_completes(DAM, ref, tmp_path, sig, code):
+    d = tmp_path / "run"
+    p = popen(DAM, d, *INTERRUPTED)
+    wait_for_checkpoint(p, d)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == code, err
+    t = checkpoint_t(d)
+    assert 0.01 <= t < HALF
+    s = summary(d)
+    assert s["status"] == "interrupted" and s["stopped_by"] == sig.name and s["end_time"] == t
+    assert read_probes(d / "probes.h5")["time"][-1] == t
+    ok(run(DAM, d, "--end-time", HALF, "--restart"))
+    assert largest_difference(ref[1], d, upto=HALF) <= 1e-12
+    assert summary(d)["restarts"][0]["checkpoint"] == f"signal {sig.name}"
+
+
+def test_sigterm_to_one_rank_stops_both(DAM, ref, tmp_path):
+    """Only one rank is signalled: the per-step allreduce stops both at the same step, the
+    checkpoint is written, nobody hangs."""
+    d = tmp_path / "run"
+    p = popen(DAM, d, *INTERRUPTED, ranks=2)
+    wait_for_checkpoint(p, d)
+    with open(f"/proc/{p.pid}/task/{p.pid}/children") as f:
+        ranks = [int(c) for c in f.read().split()]
+    assert len(ranks) == 2, ranks
+    os.kill(ranks[1], signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 143, err  # mpirun passes the ranks' exit code on
+    assert checkpoint_t(d) < HALF and summary(d)["status"] == "interrupted"
+    ok(run(DAM, d, "--end-time", HALF, "--restart", ranks=2))
+    assert largest_difference(ref[2], d, upto=HALF) <= 1e-12
+
+
+def test_kill_9_keeps_probes_and_resumes(DAM, ref, tmp_path):
+    """Checkpoints at 0.04, 0.08; snapshots (which flush the probes) every 0.025: killed just after
+    the 0.05 snapshot, the folder holds probes and a snapshot past the checkpoint, to be dropped."""
+    d = tmp_path / "run"
+    p = popen(DAM, d, "--end-time", LONG, "--set", "output.checkpoint_interval=0.04")
+    wait_for_checkpoint(p, d, after=0.03)
+    t0 = time.monotonic()
+    while 'Time Value="0.05' not in (d / "particles.xdmf").read_text() and time.monotonic() - t0 < 60:
+        time.sleep(0.005)
+    time.sleep(0.03)  # the probes are flushed just after the XDMF; the next flush is 50 steps on
+    p.kill()
+    p.communicate(timeout=60)
+    assert p.returncode == -signal.SIGKILL
+    assert not os.path.exists(d / "summary.json")  # it really died mid-run
+    t = checkpoint_t(d)
+    assert t == pytest.approx(0.04)
+    probes = read_probes(d / "probes.h5")
+    assert probes["time"][-1] > t  # readable, past the checkpoint: restart must cut it back
+    assert 0.05 in snapshot_times(d)
+    ok(run(DAM, d, "--end-time", END, "--restart"))
+    assert largest_difference(ref[1], d) <= 1e-12
+    assert snapshot_times(d) == snapshot_times(ref[1])  # 0, 0.025, ..., 0.1: 0.05 once
+
+
+def folder_state(d):
+    return {name: (os.path.getsize(d / name), os.path.getmtime(d / name)) for name in os.listdir(d)}
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "particles.l0=0.02", "--end-time", END], "checkpoint belongs to another case (particles.l0"),
+    (["--end-time", HALF], "--end-time: the checkpoint is at t = 0.05 s, not before the end time 0.05 s"),
+    (["--overwrite"], "--restart: continues the run in --out, which --overwrite would delete"),
+])
+def test_restart_refusals(DAM, halves, tmp_path, args, message):
+    d = copy(halves[1], tmp_path)
+    before = folder_state(d)
+    r = run(DAM, d, "--restart", *args)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], r.stderr
+    assert folder_state(d) == before  # nothing written
+
+
+def test_restart_needs_a_checkpoint(DAM, tmp_path):
+    r = run(DAM, tmp_path / "empty", "--restart")
+    assert r.returncode == 2 and "no checkpoint.h5" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not os.path.exists(tmp_path / "empty")
+
+
+def test_probe_writer_resumes_after_a_torn_kill(tmp_path):
+    """Series of unequal length (a kill between resizes) are cut to the common part, then to t."""
+    path = tmp_path / "probes.h5"
+    w = ProbeWriter(path, ["a"], ["g"], front=True, attrs={"x": 1}, buffer=4)
+    for i in range(10):
+        w.append(0.1 * i, [i], [-i], i)
+    w.close(status="ok")
+    with h5py.File(path, "r+") as f:
+        f["pressure/a"].resize((9,))
+    w = ProbeWriter(path, ["a"], ["g"], front=True, attrs={"x": 2}, buffer=4, resume_at=0.5 + 1e-12)
+    assert w.n_samples == 6
+    w.append(0.6, [60], [-60], 60)
+    w.close()
+    r = read_probes(path)
+    np.testing.assert_array_equal(r["pressure"]["a"], [0, 1, 2, 3, 4, 5, 60])
+    np.testing.assert_array_equal(r["front"], [0, 1, 2, 3, 4, 5, 60])
+    assert r["attrs"] == {"x": 2}  # the old closing attributes are gone
+    with pytest.raises(ValueError, match="holds probes"):
+        ProbeWriter(path, ["b"], ["g"], front=True, attrs={}, resume_at=0.0)
+
+
+def test_snapshot_writer_resumes(tmp_path):
+    h5, xdmf = tmp_path / "p.h5", tmp_path / "p.xdmf"
+    w = SnapshotWriter(h5, xdmf, {})
+    for k in range(4):
+        w.write(0.1 * k, k, {"x": np.arange(3.0), "y": np.zeros(3), "p": np.full(3, k)})
+    w.close()
+    with h5py.File(h5, "r+") as f:  # as a kill in the middle of a snapshot might leave it
+        g = f["snapshots"].create_group("000004")
+        g["x"] = np.zeros(3)
+    w = SnapshotWriter(h5, xdmf, {}, resume_at=0.15)
+    assert w.n_snapshots == 2
+    w.write(0.2, 2, {"x": np.arange(3.0), "y": np.zeros(3), "p": np.full(3, 7)})
+    w.close()
+    with h5py.File(h5) as f:
+        assert sorted(f["snapshots"]) == ["000000", "000001", "000002"]
+        assert f["snapshots/000002/p"][0] == 7 and f["snapshots/000001/p"][0] == 1
+    text = xdmf.read_text()
+    assert text.count("<Grid Name=\"0000") == 3 and "000003" not in text

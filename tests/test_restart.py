@@ -231,6 +231,28 @@ def test_kill_9_keeps_probes_and_resumes(DAM, ref, tmp_path):
     assert snapshot_times(d) == snapshot_times(ref[1])  # 0, 0.025, ..., 0.1: 0.05 once
 
 
+def test_checkpoints_leave_the_run_unchanged(DAM, ref, tmp_path):
+    """Checkpoints by simulated time and by wall clock all the way: the same probes bit for bit."""
+    d = tmp_path / "run"
+    ok(run(DAM, d, "--end-time", END, "--set", "output.checkpoint_interval=0.01", "--checkpoint-wall", "0.05"))
+    assert largest_difference(ref[1], d) <= 1e-12
+    c = summary(d)["checkpoints"]
+    assert c["written"] >= 10 and c["bytes"] > 850 * 58  # 850 particles of 58 bytes, plus the state
+    print(f"\ncoarse dam break: {c['written']} checkpoints of {c['bytes']} bytes, slowest {c['write_s_max']:.3f} s")
+
+
+def test_flags():
+    from mps_petsc.cli import UsageError, parse
+    o = parse(["run", "c.toml", "--out", "d", "--restart", "--checkpoint-wall", "600"])
+    assert o["restart"] and o["checkpoint_wall"] == 600.0
+    for bad, why in ((["--checkpoint-wall", "0"], "must be > 0"), (["--checkpoint-wall", "x"], "expected a number"),
+                     (["--restart", "--overwrite"], "--overwrite would delete")):
+        with pytest.raises(UsageError, match=why):
+            parse(["run", "c.toml", "--out", "d", *bad])
+    with pytest.raises(UsageError, match="unknown flag"):
+        parse(["check", "c.toml", "--restart"])
+
+
 def folder_state(d):
     return {name: (os.path.getsize(d / name), os.path.getmtime(d / name)) for name in os.listdir(d)}
 

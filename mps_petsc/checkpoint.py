@@ -145,8 +145,10 @@ def write(out, sim, loop):
             os.replace(tmp, path)
             fsync_path(out)  # the rename itself on the disk
             size = os.path.getsize(path)
-        except OSError as e:
-            why = f"{path}: cannot write the checkpoint ({e.strerror or e})"
+        except Exception as e:  # any failure: the other ranks wait for the word in bcast below
+            why = f"{path}: cannot write the checkpoint ({getattr(e, 'strerror', None) or e})"
+            if os.path.exists(tmp):
+                os.remove(tmp)
     why = comm.bcast(why, root=0)
     if why:
         raise OSError(why)

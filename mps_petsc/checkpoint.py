@@ -10,6 +10,7 @@ Restart at the same rank count gives each rank its own particles in their stored
 same slab edges: the continued run repeats the uninterrupted one bit for bit. At another rank
 count the particles are sorted by global id and handed out by Slabs' work-balancing rule.
 """
+import contextlib
 import hashlib
 import json
 import math
@@ -147,7 +148,7 @@ def write(out, sim, loop):
             size = os.path.getsize(path)
         except Exception as e:  # any failure: the other ranks wait for the word in bcast below
             why = f"{path}: cannot write the checkpoint ({getattr(e, 'strerror', None) or e})"
-            if os.path.exists(tmp):
+            with contextlib.suppress(OSError):
                 os.remove(tmp)
     why = comm.bcast(why, root=0)
     if why:

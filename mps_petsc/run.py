@@ -3,6 +3,7 @@ import json
 import math
 import os
 import resource
+import signal
 import sys
 import time
 
@@ -33,7 +34,8 @@ def _prepare_out(out, overwrite):
                 pass
         return f"--out {out}: cannot write there ({e.strerror})"
     if overwrite:
-        for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json"):
+        for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json", "checkpoint.h5",
+                     "checkpoint.h5.tmp"):
             if os.path.exists(os.path.join(out, name)):
                 os.remove(os.path.join(out, name))
     return None
@@ -42,8 +44,9 @@ def _prepare_out(out, overwrite):
 class Progress:
     """One rank-0 line, redrawn at most twice a second; silent when stderr is not a terminal."""
 
-    def __init__(self, end, enabled):
+    def __init__(self, end, enabled, t_start=0.0):
         self.end, self.enabled, self.t0, self.last = end, enabled and sys.stderr.isatty(), time.time(), 0.0
+        self.t_start = t_start  # a restart's ETA counts from where it began
 
     def update(self, sim, its, final=False):
         now = time.time()
@@ -51,7 +54,8 @@ class Progress:
             return
         self.last = now
         frac = min(sim.t / self.end, 1.0)
-        eta = (now - self.t0) * (1 - frac) / frac if frac > 0 else float("nan")
+        done = sim.t - self.t_start
+        eta = (now - self.t0) * (self.end - sim.t) / done if done > 0 else float("nan")
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
         sys.stderr.write(f"\r[{bar}] t={sim.t:.4f}/{self.end:g} s step {sim.step_no} dt={sim.dt:g} "
                          f"ksp {its:3d} ETA {eta:6.0f} s ")
@@ -80,11 +84,13 @@ def run(case, opts):
     from .cli import error
     from mpi4py import MPI
 
+    from . import checkpoint
+
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     out = opts["out"]
     # every refusal (exit 2) comes before the output folder exists: time step, ranks and memory,
-    # PETSc flags
+    # PETSc flags, then the folder itself (or the checkpoint to continue)
     from . import budget
     why = time_step_problem(case, opts["case"]) or budget.refusal(case, opts["case"], comm)
     if why:
@@ -98,11 +104,14 @@ def run(case, opts):
         return error(str(e))
     if why := petsc_options.check(comm, case["solver"]["options"]):
         return error(f"{opts['case']}: {why}")
-    why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
+    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
+    restart = opts.get("restart", False)
+    why = header = None
+    if rank == 0:
+        why, header = checkpoint.check_restart(out, case, end) if restart else (_prepare_out(out, opts["overwrite"]), None)
     why = comm.bcast(why, root=0)
     if why:
         return error(why)
-    end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
     if rank == 0:
         print(f"{case['case']['name']}: {'at least ' if case['time']['adaptive'] else ''}"
               f"{budget.steps(case, end):.0f} steps; memory "
@@ -118,23 +127,37 @@ def run(case, opts):
               f"{sim.scene.expected_speed:.3f} m/s is above time.courant_max {case['time']['courant_max']:g}",
               file=sys.stderr)
     warm_up()
+    loop = checkpoint.restore(out, sim, header) if restart else {}  # the loop's state at the checkpoint
     meta = {"case": case, "case_file": os.path.abspath(opts["case"]), "ranks": comm.Get_size(),
             "petsc_options": " ".join(opts["petsc"]), "solver": sim.solver.describe(),
             "l0": sim.l0, "dt": sim.dt, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
             "still_water_level": sim.scene.still_water,
             "eta": "surface elevation above the still-water level (m)", "front": "surge front from the back wall (m)"}
     probes_w = snaps = None
+    resume_at = sim.t if restart else None  # outputs after the checkpoint are dropped
     if rank == 0:
         probes_w = ProbeWriter(os.path.join(out, "probes.h5"), sim.probes.pressure_names,
-                               sim.probes.gauge_names, sim.probes.front, meta)
+                               sim.probes.gauge_names, sim.probes.front, meta, resume_at=resume_at)
         snaps = SnapshotWriter(os.path.join(out, "particles.h5"), os.path.join(out, "particles.xdmf"),
-                               {"case": case, "l0": sim.l0})
+                               {"case": case, "l0": sim.l0}, resume_at=resume_at)
     interval = case["output"]["interval"]
-    next_snap = 0.0
+    next_snap = loop.get("next_snap", 0.0)
 
     names = [(n, "Pa") for n in sim.probes.pressure_names] + [(n, "m") for n in sim.probes.gauge_names]
-    peaks = np.full(len(names), -np.inf)
-    peak_t = np.zeros(len(names))
+    peaks = np.array(loop.get("peaks", [-np.inf] * len(names)), float)
+    peak_t = np.array(loop.get("peak_t", [0.0] * len(names)), float)
+
+    def flush_outputs():
+        if rank == 0:
+            probes_w.flush(sync=True)
+            snaps.sync()
+
+    keeper = checkpoint.Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
+                               flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
+                                                       "peak_t": peak_t.tolist(), "end_time": end,
+                                                       "probe_samples": probes_w.n_samples if rank == 0 else None})
+    if restart:
+        keeper.note_restart(header, loop, end)
 
     def sample():
         s = sim.probes.sample(sim.parts)
@@ -149,44 +172,56 @@ def run(case, opts):
         if fields is not None:
             snaps.write(sim.t, sim.step_no, fields)
 
-    sample()
-    snapshot()
-    next_snap += interval
+    if not restart:
+        sample()
+        snapshot()
+        next_snap += interval
     startup = time.perf_counter() - t_start
     comm.Barrier()
     t_loop = time.perf_counter()
-    progress = Progress(end, rank == 0)
-    failure = None
+    progress = Progress(end, rank == 0, sim.t)
+    failure, stopped, first_step, t_first = None, 0, sim.step_no, sim.t
+    keeper.start(startup)
     try:
         while not sim.done(end):
             sim.step(end)
             with sim.phase("probes"):
                 if sim.due_sample():
                     sample()
-            if sim.t >= next_snap - 1e-9 * sim.dt or sim.done(end):
+            due = sim.t >= next_snap - 1e-9 * sim.dt
+            if due or sim.done(end):
                 snapshot()
-                next_snap += interval * max(1, math.floor((sim.t - next_snap) / interval + 1e-9) + 1)
+                if due:  # the run's closing snapshot is extra: a continued run keeps the schedule
+                    next_snap += interval * max(1, math.floor((sim.t - next_snap) / interval + 1e-9) + 1)
                 if rank == 0:
                     probes_w.flush()
+            stopped = keeper.after_step(final=sim.done(end))
             if rank == 0:
                 progress.update(sim, sim.ksp_its[-1])
+            if stopped:
+                break
     except RunError as e:
         failure = str(e)
+    finally:
+        keeper.finish()
     wall = time.perf_counter() - t_loop
     phases = sim.phase_seconds()
     counts_at_end = sim.rank_counts()
     if rank == 0:
         progress.update(sim, sim.ksp_its[-1] if sim.ksp_its else 0, final=True)
     its = np.array(sim.ksp_its or [0])
+    whole = keeper.whole_run(wall, phases)  # after restarts the summary covers the whole run
     summary = {
-        "case": case["case"]["name"], "status": "failed" if failure else "ok", "error": failure,
+        "case": case["case"]["name"], "status": "failed" if failure else "interrupted" if stopped else "ok",
+        "error": failure, "stopped_by": signal.Signals(stopped).name if stopped else None,
         "particles": sim.n_global, "particles_by_kind": sim.kind_counts, "ranks": comm.Get_size(),
         "threads_per_rank": sim.threads,
         "steps": sim.step_no, "end_time": sim.t, "dt": sim.dt_max, "adaptive_dt": sim.adaptive,
-        "dt_min": sim.dt_min, "dt_mean": sim.t / max(sim.step_no, 1), "wall_time_s": wall,
-        "step_s": wall / max(sim.step_no, 1), "startup_s": startup,
+        "dt_min": sim.dt_min, "dt_mean": sim.t / max(sim.step_no, 1), "wall_time_s": whole["wall_time_s"],
+        "step_s": whole["wall_time_s"] / max(sim.step_no, 1), "startup_s": whole["startup_s"],
         "ksp_iterations": {"mean": float(its.mean()), "max": int(its.max())},
-        "phase_seconds": phases, "solver": sim.solver.describe(),
+        "phase_seconds": whole["phase_seconds"], "solver": sim.solver.describe(),
+        "restarts": whole["restarts"], "checkpoints": keeper.describe(),  # this segment's
         "probes": {n: {"max": float(peaks[k]), "t_max": float(peak_t[k]), "unit": u}
                    for k, (n, u) in enumerate(names)} if rank == 0 else {},
         "owned_per_rank": {"start": sim.counts_at_start, "end": counts_at_end},
@@ -198,7 +233,7 @@ def run(case, opts):
         "pc_setups": sim.solver.setups, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
     }
     if rank == 0:
-        probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=wall, status=summary["status"])
+        probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])
         snaps.close()
         if case["scene"]["kind"] == "flume":
             from .analysis import analyze
@@ -211,11 +246,16 @@ def run(case, opts):
         write_json_atomic(os.path.join(out, "summary.json"), summary)
         if failure:
             print(f"error: {failure} (outputs up to this step are in {out})", file=sys.stderr)
+        elif stopped:
+            print(f"{case['case']['name']}: stopped by {summary['stopped_by']} at step {sim.step_no}, "
+                  f"t = {sim.t:.5f} s; checkpoint in {os.path.join(out, checkpoint.NAME)} (continue with the "
+                  "same command line and --restart)", file=sys.stderr)
         else:
             solve_share = phases["solve"] / wall if wall > 0 else 0.0
+            steps = sim.step_no - first_step
             print(f"{case['case']['name']}: {sim.n_global} particles on {comm.Get_size()} rank(s), "
-                  f"{sim.step_no} steps to t = {sim.t:.4f} s in {wall:.1f} s "
-                  f"({1e3 * summary['step_s']:.2f} ms/step, PPE solve {100 * solve_share:.0f}%), "
+                  f"{steps} steps to t = {sim.t:.4f} s{f' from t = {t_first:.4f} s' if restart else ''} "
+                  f"in {wall:.1f} s ({1e3 * wall / max(steps, 1):.2f} ms/step, PPE solve {100 * solve_share:.0f}%), "
                   f"KSP {sim.solver.describe()} {its.mean():.1f} it/step (max {its.max()}), "
                   f"max Courant {sim.max_courant:.3f}; start-up {startup:.1f} s; results in {out}")
-    return 3 if failure else 0
+    return 3 if failure else 128 + stopped if stopped else 0

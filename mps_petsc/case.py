@@ -100,7 +100,7 @@ class Matches:
 
 
 POSITIVE = Range("> 0")
-RE_HINT = "in units of l0; below 1 means re < l0, so no neighbour is within reach"
+RE_HINT = "in units of l0; re < l0 reaches no neighbour and re = l0 gives the nearest ones zero weight (n0 = 0)"
 PROBE_NAME = Matches(r"[A-Za-z0-9_]+", "it names an output column")
 
 # ---------------------------------------------------------------- the schema
@@ -146,8 +146,8 @@ SCHEMA = {
         "nu":        Key(float, 1e-6, Range(">= 0")),
     },
     "mps": {
-        "re_density":     Key(float, 4.0, Range("[1.0, 10.0]", below=RE_HINT)),
-        "re_laplacian":   Key(float, 4.0, Range("[1.0, 10.0]", below=RE_HINT)),
+        "re_density":     Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
+        "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
         "gradient":       Key(str, "pmin", OneOf("pmin", "seed")),
         "clamp_negative": Key(bool, True),

@@ -21,7 +21,8 @@ class SolveFailed(RuntimeError):
 
 
 def apply_case_options(text, source):
-    """Put the case's PETSc options into the database unless the command line already set them."""
+    """Put the case's PETSc options into the database unless the command line already set them,
+    then check that KSP takes them all."""
     opts = PETSc.Options()
     try:
         words = shlex.split(text)
@@ -39,6 +40,33 @@ def apply_case_options(text, source):
         if not opts.hasName(w[1:]):
             opts.setValue(w[1:], value if value is not None else "")
         k += 1
+    _check_types(source)
+
+
+def _check_types(source):
+    """A -ksp_type or -pc_type PETSc does not know is bad input: one line before the run (KSP
+    setFromOptions raised it as a traceback from inside the Simulation)."""
+    PETSc.Sys.pushErrorHandler("ignore")
+    try:
+        PressureSolver._new_ksp().destroy()
+    except PETSc.Error as e:
+        opts = PETSc.Options()
+        why = f"-ksp_*/-pc_* options: rejected by KSPSetFromOptions (PETSc error {e.ierr}; -help lists them)"
+        for name, obj in (("ksp_type", PETSc.KSP), ("pc_type", PETSc.PC)):
+            if not opts.hasName(name):
+                continue
+            value = opts.getString(name)
+            probe = obj().create(comm=PETSc.COMM_SELF)
+            try:
+                probe.setType(value)
+            except PETSc.Error:
+                why = f"-{name} {value}: PETSc has no such type"
+                break
+            finally:
+                probe.destroy()
+        raise ValueError(f"{source}: {why}") from None
+    finally:
+        PETSc.Sys.popErrorHandler()
 
 
 def _is_flag(word):
@@ -118,7 +146,12 @@ class PressureSolver:
                 self._age = self._age + 1 if reuse or self._age == 0 else 1
             self.setups += int(self.pc_reuse == 1 or self._age == 1)
             self.ksp.setOperators(A)
-            self.ksp.solve(b, p)
+            try:
+                self.ksp.solve(b, p)
+            except PETSc.Error as e:
+                # e.g. -pc_type icc on more than one rank: PETSc printed why, the run stops cleanly
+                raise SolveFailed(f"KSP {self.describe()} failed: PETSc error {e.ierr} (see PETSc's message "
+                                  f"above)") from None
             reason = self.ksp.getConvergedReason()
             its = self.ksp.getIterationNumber()
             if reason < 0:

@@ -76,18 +76,17 @@ def run(case, opts):
     why = time_step_problem(case, opts["case"])
     if why:
         return error(why)
+    import petsc4py
+    petsc4py.init([sys.argv[0]] + opts["petsc"], comm=comm)
+    from . import ppe
+    try:  # before the output folder exists: bad solver options leave nothing behind
+        ppe.apply_case_options(case["solver"]["options"], opts["case"])
+    except ValueError as e:
+        return error(str(e))
     why = _prepare_out(out, opts["overwrite"]) if rank == 0 else None
     why = comm.bcast(why, root=0)
     if why:
         return error(why)
-
-    import petsc4py
-    petsc4py.init([sys.argv[0]] + opts["petsc"], comm=comm)
-    from . import ppe
-    try:
-        ppe.apply_case_options(case["solver"]["options"], opts["case"])
-    except ValueError as e:
-        return error(str(e))
     from .io import ProbeWriter, SnapshotWriter, write_json_atomic
     from .simulation import RunError, Simulation, warm_up
 

@@ -106,13 +106,17 @@ class Simulation:
         to the next sample time (or the end) into equal steps, so records stay uniform."""
         mark = min((self.samples_done + 1) * self.sample_interval, end)
         left = mark - self.t
-        speed = self.last_speed + self.g * self.dt_max
-        limit = min(self.dt_max, self.viscous_limit(),
-                    self.courant_target * self.l0 / speed if speed > 0 else np.inf)
+        # the fastest particle may gain g dt in the step itself: (v + g dt) dt = C l0 (g dt_max in place
+        # of g dt made a large time.dt alone shrink the first steps below the floor, still water too)
+        v, cl = self.last_speed, self.courant_target * self.l0
+        courant_dt = 2 * cl / (v + math.sqrt(v * v + 4 * self.g * cl)) if v > 0 or self.g > 0 else np.inf
+        limit = min(self.dt_max, self.viscous_limit(), courant_dt)
         if limit < DT_FLOOR * self.dt_max:
+            why = ("the explicit viscous limit 0.125 l0^2/nu: lower physics.nu" if self.viscous_limit() <= courant_dt
+                   else f"fastest particle {v:.3g} m/s: the flow is blowing up, or time.dt is over "
+                        f"{1 / DT_FLOOR:g} times the step it needs")
             raise RunError(f"step {self.step_no + 1}, t = {self.t:.5f} s: the adaptive time step would fall to "
-                           f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt (fastest particle "
-                           f"{self.last_speed:.3g} m/s): the flow is blowing up")
+                           f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt = {self.dt_max:g} s ({why})")
         parts = max(1, math.ceil(left / limit - 1e-9))
         self.dt = left / parts
         return mark if parts == 1 else None
@@ -252,7 +256,7 @@ class Simulation:
             return
         k = int(np.flatnonzero(glob[:3])[0])
         what = ("non-finite value", "particle left the domain",
-                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.3g} > 1; "
+                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.4f} > 1; "
                 + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"))[k]
         i = np.flatnonzero((bad, out, fast)[k])
         local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "

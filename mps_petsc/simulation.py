@@ -246,7 +246,8 @@ class Simulation:
         fast = speeds * self.dt > self.l0
         out = (P.kind[:n] == FLUID) & ~bad & ((x < x0) | (x > x1) | (y < y0) | (y > y1))
         speed = float(speeds.max()) if n else 0.0
-        flags = np.array([float(bad.any()), float(out.any()), float(fast.any()), speed])
+        # a particle that left the domain in one jump is reported as the jump (the cause: dt too large)
+        flags = np.array([float(bad.any()), float(fast.any()), float(out.any()), speed])
         glob = np.zeros(4)
         self.comm.Allreduce(flags, glob, op=MPI.MAX)
         self.max_courant = max(self.max_courant, self.courant(glob[3]))
@@ -255,15 +256,20 @@ class Simulation:
         if not glob[:3].any():
             return
         k = int(np.flatnonzero(glob[:3])[0])
-        what = ("non-finite value", "particle left the domain",
-                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.4f} > 1; "
-                + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"))[k]
-        i = np.flatnonzero((bad, out, fast)[k])
+        what = ("non-finite value",
+                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.4g} > 1; "
+                + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"),
+                "particle left the domain")[k]
+        i = np.flatnonzero((bad, fast, out)[k])
+        if k == 1 and i.size:  # the fastest, whose Courant number the message gives
+            i = i[[np.argmax(speeds[i])]]
         local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "
                  f"u = ({u[i[0]]:.3g}, {v[i[0]]:.3g}) m/s, p = {p[i[0]]:.4g} Pa") if i.size else None
-        found = [f for f in self.comm.allgather(local) if f]
+        every = self.comm.allgather((float(speeds[i[0]]) if i.size else -1.0, local))
+        found = [f for _, f in every if f]
+        named = max(every, key=lambda e: e[0])[1] if k == 1 else found[0]
         more = f" (and on {len(found) - 1} more ranks)" if len(found) > 1 else ""
-        raise RunError(f"step {step}, t = {t:.5f} s, after the {stage}: {what}: {found[0]}{more}")
+        raise RunError(f"step {step}, t = {t:.5f} s, after the {stage}: {what}: {named}{more}")
 
     def _imbalance(self):
         """Work of the busiest rank over the mean work (1 is perfect balance)."""

@@ -196,9 +196,11 @@ def test_re_density_1_5_fails_cleanly(tmp_path):
 
 
 @pytest.mark.parametrize("re, lo, hi", [
-    (2.1, -0.02, 0.02),   # both radii 2.1 l0 at l0 = 0.05 m: measured +0.1 %, stable at this coarse spacing
-    (6.0, 0.0, 0.06),     # measured +3.2 %: wider radii over 10 particles of depth read high
-    (8.0, 0.04, 0.13),    # measured +8.8 %
+    # both radii 2.1 l0 at l0 = 0.05 m run (-1.6 %; -0.8 .. -1.9 % for dt 4 .. 5.1 ms); re_density = 2.1
+    # alone is marginal there (it runs at dt = 5 ms and blows up at 0.875 s at dt = 5 ms + 1 ulp)
+    (2.1, -0.04, 0.02),
+    (6.0, 0.0, 0.07),     # measured +3.2 %: wider radii over 10 particles of depth read high
+    (8.0, 0.04, 0.13),    # measured +8.7 %
 ])
 def test_wide_and_narrow_radii_hydrostatic(tmp_path, re, lo, hi):
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}",

@@ -179,6 +179,12 @@ def test_fine_lattice_short_run(tmp_path):
     assert summary(tmp_path)["max_speed"] < 0.15 * FREE_FALL     # measured 0.30 m/s
 
 
+def test_re_of_one_l0_is_refused(tmp_path):
+    # the nearest neighbours sit at l0, where w = re/r - 1 = 0: n0 = 0 and lambda = 0/0 (was NaN at step 1)
+    out = tmp_path / "o"
+    one_line_exit_2(run(out, TANK, "--set", "mps.re_laplacian=1.0"), out, "mps.re_laplacian:", "(1.0, 10.0]", "n0 = 0")
+
+
 def test_re_density_2_1_blows_up_in_still_water_cleanly(tmp_path):
     """The known instability (README): with re_density = 2.1 l0 at l0 = 0.02 m the pressure
     oscillation grows until particles are thrown faster than l0 per step, within 0.15 s."""

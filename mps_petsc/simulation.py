@@ -124,13 +124,17 @@ class Simulation:
         to the next sample time (or the end) into equal steps, so records stay uniform."""
         mark = min((self.samples_done + 1) * self.sample_interval, end)
         left = mark - self.t
-        speed = self.last_speed + self.g * self.dt_max
-        limit = min(self.dt_max, self.viscous_limit(),
-                    self.courant_target * self.l0 / speed if speed > 0 else np.inf)
+        # the fastest particle may gain g dt in the step itself: (v + g dt) dt = C l0 (g dt_max in place
+        # of g dt made a large time.dt alone shrink the first steps below the floor, still water too)
+        v, cl = self.last_speed, self.courant_target * self.l0
+        courant_dt = 2 * cl / (v + math.sqrt(v * v + 4 * self.g * cl)) if v > 0 or self.g > 0 else np.inf
+        limit = min(self.dt_max, self.viscous_limit(), courant_dt)
         if limit < DT_FLOOR * self.dt_max:
+            why = ("the explicit viscous limit 0.125 l0^2/nu: lower physics.nu" if self.viscous_limit() <= courant_dt
+                   else f"fastest particle {v:.3g} m/s: the flow is blowing up, or time.dt is over "
+                        f"{1 / DT_FLOOR:g} times the step it needs")
             raise RunError(f"step {self.step_no + 1}, t = {self.t:.5f} s: the adaptive time step would fall to "
-                           f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt (fastest particle "
-                           f"{self.last_speed:.3g} m/s): the flow is blowing up")
+                           f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt = {self.dt_max:g} s ({why})")
         parts = max(1, math.ceil(left / limit - 1e-9))
         self.dt = left / parts
         return mark if parts == 1 else None
@@ -277,7 +281,8 @@ class Simulation:
         fast = speeds * self.dt > self.l0
         out = (P.kind[:n] == FLUID) & ~bad & ((x < x0) | (x > x1) | (y < y0) | (y > y1))
         speed = float(speeds.max()) if n else 0.0
-        flags = np.array([float(bad.any()), float(out.any()), float(fast.any()), speed])
+        # a particle that left the domain in one jump is reported as the jump (the cause: dt too large)
+        flags = np.array([float(bad.any()), float(fast.any()), float(out.any()), speed])
         glob = np.zeros(4)
         self.comm.Allreduce(flags, glob, op=MPI.MAX)
         self.max_courant = max(self.max_courant, self.courant(glob[3]))
@@ -286,15 +291,20 @@ class Simulation:
         if not glob[:3].any():
             return
         k = int(np.flatnonzero(glob[:3])[0])
-        what = ("non-finite value", "particle left the domain",
-                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.3g} > 1; "
-                + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"))[k]
-        i = np.flatnonzero((bad, out, fast)[k])
+        what = ("non-finite value",
+                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.4g} > 1; "
+                + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"),
+                "particle left the domain")[k]
+        i = np.flatnonzero((bad, fast, out)[k])
+        if k == 1 and i.size:  # the fastest, whose Courant number the message gives
+            i = i[[np.argmax(speeds[i])]]
         local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "
                  f"u = ({u[i[0]]:.3g}, {v[i[0]]:.3g}) m/s, p = {p[i[0]]:.4g} Pa") if i.size else None
-        found = [f for f in self.comm.allgather(local) if f]
+        every = self.comm.allgather((float(speeds[i[0]]) if i.size else -1.0, local))
+        found = [f for _, f in every if f]
+        named = max(every, key=lambda e: e[0])[1] if k == 1 else found[0]
         more = f" (and on {len(found) - 1} more ranks)" if len(found) > 1 else ""
-        raise RunError(f"step {step}, t = {t:.5f} s, after the {stage}: {what}: {found[0]}{more}")
+        raise RunError(f"step {step}, t = {t:.5f} s, after the {stage}: {what}: {named}{more}")
 
     def _imbalance(self):
         """Work of the busiest rank over the mean work (1 is perfect balance)."""

@@ -1,8 +1,9 @@
 """mps-flume: run, check, report, stabilize.
 
-    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [PETSc flags]
-    mps-flume check CASE [--set ...]
+    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [--preset P] [PETSc flags]
+    mps-flume check CASE [--set ...] [--preset fast|balanced|accurate]
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
+    mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios ...] [--resume | --overwrite]
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
 
@@ -53,8 +54,8 @@ def parse(argv):
         raise UsageError(f"unknown command {cmd!r}\n{USAGE}")
     opts = {"cmd": cmd, "case": None, "out": None, "overwrite": False, "end_time": None, "set": [],
             "petsc": petsc, "half_width": None, "median_window": None, "impulsive_window": None,
-            "threshold": None}
-    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set"}
+            "threshold": None, "preset": None}
+    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set", "--preset": "preset"}
     if cmd == "stabilize":
         flags_with_value = {"--out": "out", "--half-width": "half_width", "--median-window": "median_window",
                             "--impulsive-window": "impulsive_window", "--threshold": "threshold"}
@@ -86,6 +87,11 @@ def parse(argv):
         else:
             raise UsageError(f"{w}: unexpected argument (one case file per run)")
         k += 1
+    if opts["preset"] is not None:
+        from .presets import names
+        if opts["preset"] not in names():
+            raise UsageError(f"--preset: must be one of {', '.join(names())}, got {opts['preset']!r}")
+        opts["set"].append(f"case.preset={opts['preset']}")   # after the --set words: the flag wins
     if opts["case"] is None:
         raise UsageError({"report": "a run folder is needed", "stabilize": "a record (CSV) is needed"}.get(
             cmd, "a case file is needed"))
@@ -126,6 +132,9 @@ def error(msg, code=2):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["tradeoff"]:          # a sweep of runs: its own flags (see tradeoff.py)
+        from .tradeoff import main as tradeoff
+        return tradeoff(argv[1:])
     from .case import CaseError, load_case
     try:
         opts = parse(argv)

@@ -14,6 +14,8 @@ import re
 import tomllib
 from typing import NamedTuple
 
+from . import presets
+
 __all__ = ["CaseError", "load_case", "parse_override", "domain_box", "SCHEMA"]
 
 
@@ -111,6 +113,7 @@ SCHEMA = {
     "case": {
         "name":        Key(str),
         "description": Key(str, ""),
+        "preset":      Key(str, presets.NONE, OneOf(*presets.names())),   # presets.py; --preset
     },
     "scene": Variant("kind", {
         "tank": {
@@ -460,13 +463,18 @@ def load_case(path, overrides=()):
     except tomllib.TOMLDecodeError as e:
         raise CaseError(path, "-", str(e)) from None
     try:
+        explicit = set()
         for text in overrides:
             try:
                 section, key, value = parse_override(text)
             except CaseError as e:
                 _fail(e.key, e.why)
             _apply_override(raw, section, key, value)
-        return _validate(raw)
+            explicit.add((section, key))
+        presets.fill(raw)          # under the file's keys and --set
+        case = _validate(raw)
+        presets.scale_dt(case, explicit)
+        return case
     except _Invalid as e:
         raise CaseError(path, e.key, e.why) from None
 

@@ -5,6 +5,7 @@ import numpy as np
 
 from .kernels import lattice_constants
 from .particles import KIND_NAMES
+from .presets import describe
 from .scene import make_scene
 
 
@@ -43,6 +44,8 @@ def check_report(case, path):
            f"{f['moving']} wall particles move"] if f["moving"] else []),
         f"  probes     {len(case['probes']['pressure']) + len(extra_p)} pressure, "
         f"{len(case['probes']['gauge']) + len(extra_g)} gauges" + (", front" if case["probes"]["front"] else ""),
+        *([f"  preset     {describe(case['case']['preset'])}; solver.options {case['solver']['options']!r}"]
+          if case["case"]["preset"] != "none" else []),
         f"  time       dt = {t['dt']:g} s to {t['end']:g} s: {f['steps']} steps",
         f"  courant    {f['courant']:.3f} at the expected speed {f['expected_speed']:.3f} m/s "
         f"(limit {t['courant_max']:g})" + ("  WARNING: above the limit" if f["courant"] > t["courant_max"] else ""),

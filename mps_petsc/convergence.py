@@ -74,6 +74,14 @@ def flume_values(results):
     return q
 
 
+def martin_moyce_values():
+    from .validation import load_martin_moyce
+    T, Z = load_martin_moyce(tradeoff.MARTIN_MOYCE)
+    ref = {f"front Z at T = {Tq:g}": float(np.interp(Tq, T, Z)) for Tq in FRONT_T}
+    ref["front speed dZ/dT"] = tradeoff.MM_SPEED
+    return ref
+
+
 def dam_values(results):
     from .io import read_probes
     from .validation import front_errors, load_martin_moyce
@@ -93,10 +101,13 @@ def dam_values(results):
     return q
 
 
-def table(title, values, spacing_text):
-    """Markdown: one row per quantity, its value at each spacing, p and Richardson per triple."""
+def table(title, values, spacing_text, reference=None):
+    """Markdown: one row per quantity, its value at each spacing, p and Richardson per triple, and
+    the measured value where there is one (`reference`: quantity -> value)."""
+    reference = reference or {}
     spacings = sorted({l0 for pts in values.values() for l0, _ in pts}, reverse=True)
-    head = ["quantity"] + [spacing_text(h) for h in spacings] + ["observed order p", "Richardson", "note"]
+    head = ["quantity"] + [spacing_text(h) for h in spacings] + ["observed order p", "Richardson", "note"] + \
+        (["experiment"] if reference else [])
     lines = [f"### {title}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name, pts in values.items():
         v = dict(pts)
@@ -111,6 +122,8 @@ def table(title, values, spacing_text):
                 if note:
                     notes.append(note)
         cells += [", ".join(orders) or "n/a (needs 3 spacings)", ", ".join(rich) or "n/a", "; ".join(notes)]
+        if reference:
+            cells.append(f"{reference[name]:.4g}" if name in reference else "")
         lines.append("| " + " | ".join(cells) + " |")
     return lines + [""]
 
@@ -142,7 +155,8 @@ def main(argv=None):
                            lambda l0: float(f"{DAM_DT_AT_A20 * 20 * l0 / tradeoff.A:.6g}"), 0.35, args.ranks,
                            args.out, log)
         md += table("Dam break (a = 0.146 m): front Z = z / a at T = t sqrt(2g/a), and dZ/dT over 2 <= Z <= 3.5 "
-                    "(Martin & Moyce: 1.35)", dam_values(res), lambda h: f"a/{tradeoff.A / h:.0f}")
+                    "(experiment: Martin & Moyce 1952, a = 2.25 in)", dam_values(res), lambda h: f"a/{tradeoff.A / h:.0f}",
+                    martin_moyce_values())
     text = "\n".join(md)
     with open(os.path.join(args.out, "convergence.md"), "w") as f:
         f.write(text)

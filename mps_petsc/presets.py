@@ -22,6 +22,10 @@ do not depend on the machine's load, the times do):
 - The radii: re = 3.1 l0 for both moved the dam-break front error from 6.4 to 8.5 % and the hydrostatic
   error from +0.44 to -1.11 %; 2.1 l0 for the density gave -0.95 % on the coarse tank but is unstable
   in still water at the seed's spacing (README). All presets keep 4.0 l0.
+- Flume (1/30, T = 10 s) at l0 = 0.2 m, C = 0.16: rtol 1e-5 left the bottom standing pressure at
+  3.38 -> 3.39 kPa but moved the impulsive peak from 2.47 to 3.86 kPa (l0 = 0.1 m: 3.76 kPa). A coarse
+  run's impulsive peak follows any perturbation; the full sweep's flume rows at l0 = 0.1 m are the
+  ones to check fast's rtol against.
 - Preconditioner: GAMG took 8.5 iterations against BoomerAMG's 5.1 with the same errors; Jacobi 23 (it
   grows with the lattice). All presets keep BoomerAMG.
 So:

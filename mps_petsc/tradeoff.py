@@ -370,8 +370,8 @@ def read_csv(path):
     return out
 
 
-def _pct(v, nd=2):
-    return "" if not _finite(v) else f"{100 * v:+.{nd}f} %"
+def _pct(v, nd=2, sign="+"):
+    return "" if not _finite(v) else f"{100 * v:{sign}.{nd}f} %"
 
 
 def _num(v, fmt):
@@ -380,9 +380,9 @@ def _num(v, fmt):
 
 MD_COLUMNS = {
     "hydrostatic": [("bottom p err", lambda r: _pct(r.get("hydro_err")))],
-    "dam_break": [("front err (MM)", lambda r: _pct(r.get("front_z_err"), 1)),
+    "dam_break": [("front err (MM)", lambda r: _pct(r.get("front_z_err"), 1, "")),
                   ("dZ/dT vs 1.35", lambda r: _pct(r.get("front_speed_err"), 1)),
-                  ("front vs finest", lambda r: _pct(r.get("front_vs_finest"), 1))],
+                  ("front vs finest", lambda r: _pct(r.get("front_vs_finest"), 1, ""))],
     "flume": [("impulsive kPa", lambda r: _num(r.get("impulsive_pa") and r["impulsive_pa"] / 1e3, ".2f")),
               ("standing kPa", lambda r: _num(r.get("standing_pa") and r["standing_pa"] / 1e3, ".2f")),
               ("impulsive vs finest", lambda r: _pct(r.get("impulsive_vs_finest"), 1)),

@@ -187,10 +187,16 @@ def run_row(row, case_path, out, timeout):
     row = dict(row)
     os.makedirs(out, exist_ok=True)
     cmd = command(row, case_path, out)
+    for name in ("summary.json", "probes.h5"):     # a rejected run writes none: no stale figures
+        if os.path.exists(os.path.join(out, name)):
+            os.remove(os.path.join(out, name))
     t0 = time.perf_counter()
-    # own session: on a timeout the whole mpirun group (and only it) is stopped
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(),
-                         cwd=ROOT, start_new_session=True)
+    try:
+        # own session: on a timeout the whole mpirun group (and only it) is stopped
+        p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(),
+                             cwd=ROOT, start_new_session=True)
+    except OSError as e:
+        return dict(row, status="crashed", note=f"cannot start {cmd[0]}: {e.strerror or e}"), {}
     try:
         stdout, stderr = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:

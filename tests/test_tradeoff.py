@@ -87,19 +87,22 @@ def test_rows_vary_one_setting_at_a_time():
 
 
 def test_mini_sweep_measures_both_references(tmp_path):
-    """Two tiny real runs through mpirun: the CSV has finite errors that agree with the references."""
-    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1),
+    """Tiny real runs through mpirun: finite errors that agree with the references, and a run that
+    blows up (a step of Courant number 3) is a row with its message, not the end of the sweep."""
+    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1, courants=(3.0,)),
                  tradeoff.Scenario("dam_break", "dam_break.toml", 0.3, tradeoff._a(10), 0.32)]
     rows = tradeoff.sweep(scenarios, [2], str(tmp_path), log=lambda s: None)
-    assert [r["status"] for r in rows] == ["ok", "ok"], [r.get("note") for r in rows]
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"], [r.get("note") for r in rows]
     back = tradeoff.read_csv(str(tmp_path / "tradeoff.csv"))
-    hydro, dam = back
+    hydro, blown, dam = back
     assert abs(hydro["hydro_err"]) < 0.02          # rho g h within 2 % on a 10-particle-deep tank
     assert 0 < dam["front_z_err"] < 0.15           # Martin & Moyce front, measured 6 % at a/10
     assert abs(dam["front_speed_err"]) < 0.2
-    for r in back:
+    for r in (hydro, dam):
         assert r["wall_s"] > 0 and r["pstep_per_s_rank"] > 0 and r["ksp_mean"] >= 1
-    assert (tmp_path / "tradeoff.md").exists() and (tmp_path / "pareto.png").exists()
+    assert "step" in blown["note"] and blown["hydro_err"] is None and blown["error"] is None
+    assert "failed: step" in (tmp_path / "tradeoff.md").read_text()
+    assert (tmp_path / "pareto.png").exists()
 
 
 def test_tradeoff_bad_flags_are_one_line_errors(tmp_path, capsys):

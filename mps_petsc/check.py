@@ -6,6 +6,7 @@ import numpy as np
 from . import budget
 from .kernels import lattice_constants
 from .particles import KIND_NAMES
+from .presets import describe
 from .scene import make_scene
 
 
@@ -46,6 +47,8 @@ def check_report(case, path):
            f"{f['moving']} wall particles move"] if f["moving"] else []),
         f"  probes     {len(case['probes']['pressure']) + len(extra_p)} pressure, "
         f"{len(case['probes']['gauge']) + len(extra_g)} gauges" + (", front" if case["probes"]["front"] else ""),
+        *([f"  preset     {describe(case['case']['preset'])}; solver.options {case['solver']['options']!r}"]
+          if case["case"]["preset"] != "none" else []),
         f"  time       dt = {t['dt']:g} s to {t['end']:g} s: {f['steps']} steps"
         + (f" at least (adaptive, Courant {t['courant_max']:g})" if t["adaptive"] else ""),
         f"  memory     {budget.describe(case)}",

@@ -1,9 +1,10 @@
 """mps-flume: run, check, report, stabilize.
 
-    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...]
+    mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [--preset P]
                   [--checkpoint-wall S] [--restart] [PETSc flags]
-    mps-flume check CASE [--set ...]
+    mps-flume check CASE [--set ...] [--preset fast|balanced|accurate]
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
+    mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios ...] [--resume | --overwrite]
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
 
@@ -59,8 +60,9 @@ def parse(argv):
         raise UsageError(f"unknown command {cmd!r}\n{USAGE}")
     opts = {"cmd": cmd, "case": None, "out": None, "overwrite": False, "end_time": None, "set": [],
             "petsc": petsc, "half_width": None, "median_window": None, "impulsive_window": None,
-            "threshold": None, "restart": False, "checkpoint_wall": None}
-    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set", "--checkpoint-wall": "checkpoint_wall"}
+            "threshold": None, "restart": False, "checkpoint_wall": None, "preset": None}
+    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set", "--checkpoint-wall": "checkpoint_wall",
+                        "--preset": "preset"}
     if cmd == "stabilize":
         flags_with_value = {"--out": "out", "--half-width": "half_width", "--median-window": "median_window",
                             "--impulsive-window": "impulsive_window", "--threshold": "threshold"}
@@ -94,6 +96,11 @@ def parse(argv):
         else:
             raise UsageError(f"{w}: unexpected argument (one case file per run)")
         k += 1
+    if opts["preset"] is not None:
+        from .presets import names
+        if opts["preset"] not in names():
+            raise UsageError(f"--preset: must be one of {', '.join(names())}, got {opts['preset']!r}")
+        opts["set"].append(f"case.preset={opts['preset']}")   # after the --set words: the flag wins
     if opts["case"] is None:
         raise UsageError({"report": "a run folder is needed", "stabilize": "a record (CSV) is needed"}.get(
             cmd, "a case file is needed"))
@@ -143,6 +150,9 @@ def error(msg, code=2):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["tradeoff"]:          # a sweep of runs: its own flags (see tradeoff.py)
+        from .tradeoff import main as tradeoff
+        return tradeoff(argv[1:])
     from .case import CaseError, load_case
     try:
         opts = parse(argv)

@@ -21,8 +21,8 @@ class SolveFailed(RuntimeError):
 
 
 def apply_case_options(text, source):
-    """Put the case's PETSc options into the database unless the command line already set them,
-    then check that KSP takes them all."""
+    """Put the case's PETSc options into the database unless the command line already set them
+    (petsc_options.check then tries them all on a dry solve)."""
     opts = PETSc.Options()
     try:
         words = shlex.split(text)
@@ -40,33 +40,6 @@ def apply_case_options(text, source):
         if not opts.hasName(w[1:]):
             opts.setValue(w[1:], value if value is not None else "")
         k += 1
-    _check_types(source)
-
-
-def _check_types(source):
-    """A -ksp_type or -pc_type PETSc does not know is bad input: one line before the run (KSP
-    setFromOptions raised it as a traceback from inside the Simulation)."""
-    PETSc.Sys.pushErrorHandler("ignore")
-    try:
-        PressureSolver._new_ksp().destroy()
-    except PETSc.Error as e:
-        opts = PETSc.Options()
-        why = f"-ksp_*/-pc_* options: rejected by KSPSetFromOptions (PETSc error {e.ierr}; -help lists them)"
-        for name, obj in (("ksp_type", PETSc.KSP), ("pc_type", PETSc.PC)):
-            if not opts.hasName(name):
-                continue
-            value = opts.getString(name)
-            probe = obj().create(comm=PETSc.COMM_SELF)
-            try:
-                probe.setType(value)
-            except PETSc.Error:
-                why = f"-{name} {value}: PETSc has no such type"
-                break
-            finally:
-                probe.destroy()
-        raise ValueError(f"{source}: {why}") from None
-    finally:
-        PETSc.Sys.popErrorHandler()
 
 
 def _is_flag(word):
@@ -122,7 +95,8 @@ class PressureSolver:
         return f"{self.ksp.getType()}+{self.ksp.getPC().getType()} rtol={self.ksp.getTolerances()[0]:g}"
 
     def matrix(self, csr, n_global):
-        indptr, cols, vals = csr
+        it = PETSc.IntType
+        csr = indptr, cols, vals = csr[0].astype(it, copy=False), csr[1].astype(it, copy=False), csr[2]
         m = indptr.size - 1
         if self.comm.Get_size() == 1:  # PETSc takes the arrays as they are, without a copy
             A = PETSc.Mat().createAIJWithArrays(size=((m, n_global), (m, n_global)), csr=csr,

@@ -92,7 +92,7 @@ def run(case, opts):
     # every refusal (exit 2) comes before the output folder exists: time step, ranks and memory,
     # PETSc flags, then the folder itself (or the checkpoint to continue)
     from . import budget
-    why = time_step_problem(case, opts["case"]) or budget.refusal(case, opts["case"], comm)
+    why = budget.refusal(case, opts["case"], comm) or time_step_problem(case, opts["case"])
     if why:
         return error(why)
     import petsc4py

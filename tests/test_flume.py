@@ -19,7 +19,7 @@ G = 9.81
 def flume(tmp_path_factory):
     out = tmp_path_factory.mktemp("flume")
     r = mps_flume("run", os.path.join(CASES, "flume_s30_T10.toml"), "--out", out, "--set", "particles.l0=0.1",
-                  "--set", "time.dt=0.005", "--set", "output.interval=1.0", "--end-time", "13.5", ranks=2)
+                  "--set", "time.dt=0.005", "--set", "output.interval=1.0", "--end-time", "14.0", ranks=2)
     assert r.returncode == 0, r.stderr
     return out
 

@@ -260,7 +260,7 @@ def test_petsc_error_inside_the_solve_stops_cleanly(tmp_path):
 
 def test_unknown_solver_type_is_bad_input(tmp_path):
     out = tmp_path / "o"
-    one_line_exit_2(run(out, TANK, *TANK_COARSE, "-pc_type", "bogus"), out, "-pc_type bogus: PETSc has no such type")
+    one_line_exit_2(run(out, TANK, *TANK_COARSE, "-pc_type", "bogus"), out, "-pc_type bogus: Unable to find requested PC type bogus")
 
 
 # --- long still water, violent impact -----------------------------------------------------------

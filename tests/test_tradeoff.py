@@ -88,8 +88,8 @@ def test_rows_vary_one_setting_at_a_time():
 
 def test_mini_sweep_measures_both_references(tmp_path):
     """Tiny real runs through mpirun: finite errors that agree with the references, and a run that
-    blows up (a step of Courant number 3) is a row with its message, not the end of the sweep."""
-    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1, courants=(3.0,)),
+    blows up (re_density = 1.5 l0: within 0.05 s) is a row with its message, not the end of the sweep."""
+    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1, factors={"re_density": (1.5,)}),
                  tradeoff.Scenario("dam_break", "dam_break.toml", 0.3, tradeoff._a(10), 0.32)]
     rows = tradeoff.sweep(scenarios, [2], str(tmp_path), log=lambda s: None)
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"], [r.get("note") for r in rows]

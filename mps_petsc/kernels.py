@@ -189,6 +189,28 @@ def compact_rows(slot, count, cols, vals, indptr, out_cols, out_vals):
             out_vals[b + k] = vals[a + k]
 
 
+@njit(cache=True)
+def split_diagonal_block(indptr, cols, vals, lo, hi, di, dj, dv, oi, oj, ov):
+    """Split CSR rows into the columns this rank owns [lo, hi) (local numbering) and the rest
+    (global): PETSc's MPIAIJ blocks, taken without a copy. Returns the two entry counts."""
+    nd = 0
+    no = 0
+    for r in range(indptr.size - 1):
+        for k in range(indptr[r], indptr[r + 1]):
+            c = cols[k]
+            if lo <= c < hi:
+                dj[nd] = c - lo
+                dv[nd] = vals[k]
+                nd += 1
+            else:
+                oj[no] = c
+                ov[no] = vals[k]
+                no += 1
+        di[r + 1] = nd
+        oi[r + 1] = no
+    return nd, no
+
+
 @njit(cache=True, parallel=True)
 def dummy_pressure(x, y, p, kind, n_rows, ptr, idx, rho, g):
     """A dummy particle takes the pressure of its nearest wall particle, continued hydrostatically

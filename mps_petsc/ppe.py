@@ -98,11 +98,17 @@ class PressureSolver:
         it = PETSc.IntType
         csr = indptr, cols, vals = csr[0].astype(it, copy=False), csr[1].astype(it, copy=False), csr[2]
         m = indptr.size - 1
+        sizes = ((m, n_global), (m, n_global))
         if self.comm.Get_size() == 1:  # PETSc takes the arrays as they are, without a copy
-            A = PETSc.Mat().createAIJWithArrays(size=((m, n_global), (m, n_global)), csr=csr,
+            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=csr, comm=PETSc.COMM_WORLD)
+        else:  # the same, as the diagonal block and the rest (createAIJ would copy row by row)
+            lo = self.comm.exscan(m) or 0
+            nnz = cols.size
+            di, oi = np.zeros(m + 1, it), np.zeros(m + 1, it)
+            dj, oj, dv, ov = np.empty(nnz, it), np.empty(nnz, it), np.empty(nnz), np.empty(nnz)
+            nd, no = kernels.split_diagonal_block(indptr, cols, vals, lo, lo + m, di, dj, dv, oi, oj, ov)
+            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=((di, dj[:nd], dv[:nd]), (oi, oj[:no], ov[:no])),
                                                 comm=PETSc.COMM_WORLD)
-        else:
-            A = PETSc.Mat().createAIJ(size=((m, n_global), (m, n_global)), csr=csr, comm=PETSc.COMM_WORLD)
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 

@@ -366,7 +366,10 @@ def warm_up():
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet)
     col = np.arange(n, dtype=np.int64)
     solved = (np.arange(n) % 3 > 0).astype(np.int8)
-    assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0)
+    indptr, cols, vals = assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0)
+    m = indptr.size - 1
+    kernels.split_diagonal_block(indptr, cols, vals, 0, m // 2, np.zeros(m + 1, cols.dtype), np.empty_like(cols),
+                                 np.empty_like(vals), np.zeros(m + 1, cols.dtype), np.empty_like(cols), np.empty_like(vals))
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy)

@@ -12,6 +12,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import kernels
+from .presets import flag_values
 
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
@@ -25,31 +26,12 @@ def apply_case_options(text, source):
     (petsc_options.check then tries them all on a dry solve)."""
     opts = PETSc.Options()
     try:
-        words = shlex.split(text)
+        pairs = flag_values(shlex.split(text))
     except ValueError as e:
         raise ValueError(f"{source}: solver.options: {e}") from None
-    k = 0
-    while k < len(words):
-        w = words[k]
-        if not w.startswith("-") or len(w) < 2:
-            raise ValueError(f"{source}: solver.options: expected a -flag, got {w!r}")
-        value = None
-        if k + 1 < len(words) and not _is_flag(words[k + 1]):
-            value = words[k + 1]
-            k += 1
-        if not opts.hasName(w[1:]):
-            opts.setValue(w[1:], value if value is not None else "")
-        k += 1
-
-
-def _is_flag(word):
-    if not word.startswith("-") or len(word) < 2:
-        return False
-    try:
-        float(word)
-        return False  # a negative number is a value
-    except ValueError:
-        return True
+    for flag, value in pairs:
+        if not opts.hasName(flag[1:]):
+            opts.setValue(flag[1:], value if value is not None else "")
 
 
 def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag):

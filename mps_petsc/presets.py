@@ -62,24 +62,29 @@ def describe(name):
     return f"{name}: " + ", ".join(parts)
 
 
-def _flags(text):
-    """{-flag: value or None} of an options string; None when it does not parse (ppe reports it)."""
-    try:
-        words = shlex.split(text)
-    except ValueError:
-        return None
-    out, k = {}, 0
+def flag_values(words):
+    """[(-flag, value or None)] of PETSc option words (a negative number is a value, not a flag);
+    ValueError naming the first word that is not a -flag. Shared with ppe.apply_case_options."""
+    out, k = [], 0
     while k < len(words):
         w = words[k]
-        if not w.startswith("-"):
-            return None
+        if not w.startswith("-") or len(w) < 2:
+            raise ValueError(f"expected a -flag, got {w!r}")
         value = None
         if k + 1 < len(words) and not _is_flag(words[k + 1]):
             value = words[k + 1]
             k += 1
-        out[w] = value
+        out.append((w, value))
         k += 1
     return out
+
+
+def _flags(text):
+    """{-flag: value or None} of an options string; None when it does not parse (ppe reports it)."""
+    try:
+        return dict(flag_values(shlex.split(text)))
+    except ValueError:
+        return None
 
 
 def _is_flag(word):

@@ -130,9 +130,12 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
 
 
 @njit(cache=True, parallel=True)
-def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, slot, cols, vals, count):
-    """Rows of -lap p = rhs, columns in global numbering, sorted per row; row r (particle rows[r])
-    is written at slot[r] (room for its neighbours and the diagonal) and has count[r] entries.
+def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, slot,
+             dcols, dvals, dcount, ocols, ovals, ocount):
+    """Rows of -lap p = rhs, split as PETSc's MPIAIJ wants them: columns this rank owns, [lo, hi),
+    in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r
+    (particle rows[r]) is written at slot[r] of both parts (room for its neighbours and the
+    diagonal) with dcount[r] and ocount[r] entries.
 
     A solved row: -<lap p>_i = coef * sum_j w_ij (p_i - p_j) over pressure-carrying neighbours
     (fluid and wall); a neighbour on the free surface (p = 0) adds to the diagonal only. A
@@ -143,7 +146,8 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
     for r in prange(rows.size):
         i = rows[r]
         a = slot[r]
-        m = 1
+        md = 1
+        mo = 0
         diag = 0.0
         if solved[i]:
             for k in range(ptr[i], ptr[i + 1]):
@@ -155,13 +159,21 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
                     continue
                 diag += coef * w
                 if solved[j]:
-                    cols[a + m] = col[j]
-                    vals[a + m] = -coef * w
-                    m += 1
-        cols[a] = col[i]
-        vals[a] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
-        _sort_row(cols, vals, a, a + m)
-        count[r] = m
+                    c = col[j]
+                    if lo <= c < hi:
+                        dcols[a + md] = c - lo
+                        dvals[a + md] = -coef * w
+                        md += 1
+                    else:
+                        ocols[a + mo] = c
+                        ovals[a + mo] = -coef * w
+                        mo += 1
+        dcols[a] = col[i] - lo
+        dvals[a] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
+        _sort_row(dcols, dvals, a, a + md)
+        _sort_row(ocols, ovals, a, a + mo)
+        dcount[r] = md
+        ocount[r] = mo
 
 
 @njit(cache=True, inline="always")
@@ -187,28 +199,6 @@ def compact_rows(slot, count, cols, vals, indptr, out_cols, out_vals):
         for k in range(count[r]):
             out_cols[b + k] = cols[a + k]
             out_vals[b + k] = vals[a + k]
-
-
-@njit(cache=True)
-def split_diagonal_block(indptr, cols, vals, lo, hi, di, dj, dv, oi, oj, ov):
-    """Split CSR rows into the columns this rank owns [lo, hi) (local numbering) and the rest
-    (global): PETSc's MPIAIJ blocks, taken without a copy. Returns the two entry counts."""
-    nd = 0
-    no = 0
-    for r in range(indptr.size - 1):
-        for k in range(indptr[r], indptr[r + 1]):
-            c = cols[k]
-            if lo <= c < hi:
-                dj[nd] = c - lo
-                dv[nd] = vals[k]
-                nd += 1
-            else:
-                oj[no] = c
-                ov[no] = vals[k]
-                no += 1
-        di[r + 1] = nd
-        oi[r + 1] = no
-    return nd, no
 
 
 @njit(cache=True, parallel=True)

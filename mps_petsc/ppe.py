@@ -34,23 +34,42 @@ def apply_case_options(text, source):
             opts.setValue(flag[1:], value if value is not None else "")
 
 
-def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag):
-    """CSR of the owned rows: (indptr, cols, vals), columns in global numbering, sorted. One
-    pass writes each row into room for all its neighbours; a copy packs the rows."""
+def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None):
+    """The owned rows as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols, vals) sorted per row:
+    columns in [lo, hi) (this rank's, local numbering) and the others (global numbering). One pass
+    writes each row into room for all its neighbours; a copy packs the rows."""
+    it = PETSc.IntType
+    col = col.astype(it)
+    hi = np.iinfo(it).max if hi is None else hi
     rows = np.flatnonzero(col[:n_rows] >= 0)
     room = ptr[rows + 1] - ptr[rows] + 1
     slot = np.zeros(rows.size + 1, np.int64)
     np.cumsum(room, out=slot[1:])
-    it = PETSc.IntType
-    loose_cols, loose_vals = np.empty(slot[-1], it), np.empty(slot[-1])
-    count = np.empty(rows.size, np.int64)
-    kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col.astype(it), solved, DIAGONAL_SHIFT,
-                     dirichlet_diag, slot, loose_cols, loose_vals, count)
-    indptr = np.zeros(rows.size + 1, it)
-    np.cumsum(count, out=indptr[1:])
-    cols, vals = np.empty(indptr[-1], it), np.empty(indptr[-1])
-    kernels.compact_rows(slot, count, loose_cols, loose_vals, indptr, cols, vals)
-    return indptr, cols, vals
+    loose = [(np.empty(slot[-1], it), np.empty(slot[-1]), np.empty(rows.size, np.int64)) for _ in range(2)]
+    (dc, dv, dn), (oc, ov, on) = loose
+    kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
+                     lo, hi, slot, dc, dv, dn, oc, ov, on)
+    blocks = []
+    for cols, vals, count in loose:
+        indptr = np.zeros(rows.size + 1, it)
+        np.cumsum(count, out=indptr[1:])
+        packed = np.empty(indptr[-1], it), np.empty(indptr[-1])
+        kernels.compact_rows(slot, count, cols, vals, indptr, *packed)
+        blocks.append((indptr, *packed))
+    return tuple(blocks)
+
+
+def _split(indptr, cols, vals, lo, hi):
+    """One CSR in global columns as the (local, rest) blocks of assemble(); for small matrices."""
+    blocks = []
+    for mine in (True, False):
+        rows = [(cols[a:b], vals[a:b]) for a, b in zip(indptr[:-1], indptr[1:])]
+        keep = [((c >= lo) & (c < hi)) == mine for c, _ in rows]
+        part_c = [c[k] - (lo if mine else 0) for (c, _), k in zip(rows, keep)]
+        part_v = [v[k] for (_, v), k in zip(rows, keep)]
+        ptr = np.concatenate([[0], np.cumsum([c.size for c in part_c])]).astype(indptr.dtype)
+        blocks.append((ptr, np.concatenate(part_c + [cols[:0]]).astype(indptr.dtype), np.concatenate(part_v + [vals[:0]])))
+    return tuple(blocks)
 
 
 class PressureSolver:
@@ -76,21 +95,20 @@ class PressureSolver:
     def describe(self):
         return f"{self.ksp.getType()}+{self.ksp.getPC().getType()} rtol={self.ksp.getTolerances()[0]:g}"
 
-    def matrix(self, csr, n_global):
+    def matrix(self, blocks, n_global):
+        """The distributed matrix from assemble()'s two blocks, or from one CSR in global columns
+        (split here); PETSc takes the arrays without a copy (MatCreate*AIJWithArrays)."""
         it = PETSc.IntType
-        csr = indptr, cols, vals = csr[0].astype(it, copy=False), csr[1].astype(it, copy=False), csr[2]
-        m = indptr.size - 1
+        if len(blocks) == 3:
+            indptr, cols, vals = blocks
+            lo = self.comm.exscan(indptr.size - 1) or 0
+            blocks = _split(indptr.astype(it), cols.astype(it), vals, lo, lo + indptr.size - 1)
+        m = blocks[0][0].size - 1
         sizes = ((m, n_global), (m, n_global))
-        if self.comm.Get_size() == 1:  # PETSc takes the arrays as they are, without a copy
-            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=csr, comm=PETSc.COMM_WORLD)
-        else:  # the same, as the diagonal block and the rest (createAIJ would copy row by row)
-            lo = self.comm.exscan(m) or 0
-            nnz = cols.size
-            di, oi = np.zeros(m + 1, it), np.zeros(m + 1, it)
-            dj, oj, dv, ov = np.empty(nnz, it), np.empty(nnz, it), np.empty(nnz), np.empty(nnz)
-            nd, no = kernels.split_diagonal_block(indptr, cols, vals, lo, lo + m, di, dj, dv, oi, oj, ov)
-            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=((di, dj[:nd], dv[:nd]), (oi, oj[:no], ov[:no])),
-                                                comm=PETSc.COMM_WORLD)
+        if self.comm.Get_size() == 1:
+            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=blocks[0], comm=PETSc.COMM_WORLD)
+        else:
+            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=blocks, comm=PETSc.COMM_WORLD)
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 

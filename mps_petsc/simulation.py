@@ -252,7 +252,9 @@ class Simulation:
         rows = P.kind[:n] != DUMMY
         m_local = int(rows.sum())
         col = np.full(P.size, -1, np.int64)
-        col[:n][rows] = self.slabs.exscan(m_local) + np.arange(m_local)
+        lo = self.slabs.exscan(m_local)
+        self.row_range = (lo, lo + m_local)  # this rank's PPE rows (and its diagonal block's columns)
+        col[:n][rows] = lo + np.arange(m_local)
         fluid = P.kind[:n] == FLUID
         solved = np.zeros(P.size, np.int8)
         solved[:n] = (fluid & (P.n[:n] >= self.beta * self.n0)) | ((P.kind[:n] == WALL) & (wet == 1))
@@ -263,12 +265,12 @@ class Simulation:
         Dirichlet rows; on walls only compression counts (a wetted wall's deficit is its dry side).
         The ghosts' col and solved must be current."""
         n = P.n_owned
-        csr = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
-                                   self.lap_coef * self.n0_l)
+        blocks = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
+                          self.lap_coef * self.n0_l, *self.row_range)
         excess = (P.n[:n][rows] - self.n0) / self.n0
         excess = np.where(P.kind[:n][rows] == WALL, np.maximum(excess, 0.0), excess)
         rhs = np.where(solved[:n][rows] == 1, self.rho / self.dt**2 * excess, 0.0)
-        return self.solver.matrix(csr, m_global), rhs
+        return self.solver.matrix(blocks, m_global), rhs
 
     def _check(self, P, stage, t, step):
         """NaN/Inf, a particle out of the domain, or one moving more than l0 in a step (the halo's
@@ -366,10 +368,7 @@ def warm_up():
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet)
     col = np.arange(n, dtype=np.int64)
     solved = (np.arange(n) % 3 > 0).astype(np.int8)
-    indptr, cols, vals = assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0)
-    m = indptr.size - 1
-    kernels.split_diagonal_block(indptr, cols, vals, 0, m // 2, np.zeros(m + 1, cols.dtype), np.empty_like(cols),
-                                 np.empty_like(vals), np.zeros(m + 1, cols.dtype), np.empty_like(cols), np.empty_like(vals))
+    assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy)

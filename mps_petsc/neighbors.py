@@ -12,6 +12,8 @@ in numba threads (`prange`); the result does not depend on the thread count.
 import numpy as np
 from numba import njit, prange
 
+from .scratch import Scratch
+
 SPLIT = 2  # cells per radius
 
 
@@ -89,6 +91,7 @@ class NeighborSearch:
         self.radius, self.origin = radius, origin  # cells on a grid through origin, as cell_order
         self.cell = radius / SPLIT * (1.0 + 1e-9)
         self.cap = 16
+        self.scratch = Scratch()  # the list returned is valid until the next search
 
     def __call__(self, x, y, n_rows, active=None):
         """CSR (ptr, idx) of all j != i with |r_j - r_i| <= radius, for rows i < n_rows; rows where
@@ -107,14 +110,14 @@ class NeighborSearch:
         active = np.ones(n_rows, np.bool_) if active is None else np.ascontiguousarray(active[:n_rows], np.bool_)
         count = np.zeros(n_rows, np.int64)
         while True:
-            slots = np.empty((n_rows, self.cap), np.int32)
+            slots = self.scratch.get("slots", n_rows * self.cap, np.int32).reshape(n_rows, self.cap)
             _scan(x, y, n_rows, self.radius, cell, start, order, ncx, ncy, active, self.cap, slots, count)
             most = int(count.max())
             if most <= self.cap:
                 break
             self.cap = most + most // 8  # compressed water: grow with some room, rescan once
         np.cumsum(count, out=ptr[1:])
-        idx = np.empty(ptr[-1], np.int32)
+        idx = self.scratch.get("idx", ptr[-1], np.int32)
         _compact(slots, count, ptr, idx)
         return ptr, idx
 

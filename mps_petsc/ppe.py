@@ -34,10 +34,12 @@ def apply_case_options(text, source):
             opts.setValue(flag[1:], value if value is not None else "")
 
 
-def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None):
+def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None):
     """The owned rows as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols, vals) sorted per row:
     columns in [lo, hi) (this rank's, local numbering) and the others (global numbering). One pass
-    writes each row into room for all its neighbours; a copy packs the rows."""
+    writes each row into room for all its neighbours; a copy packs the rows. With `scratch`, the
+    arrays are reused at the next call: destroy the matrix first."""
+    get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = PETSc.IntType
     col = col.astype(it)
     hi = np.iinfo(it).max if hi is None else hi
@@ -45,15 +47,16 @@ def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag
     room = ptr[rows + 1] - ptr[rows] + 1
     slot = np.zeros(rows.size + 1, np.int64)
     np.cumsum(room, out=slot[1:])
-    loose = [(np.empty(slot[-1], it), np.empty(slot[-1]), np.empty(rows.size, np.int64)) for _ in range(2)]
+    loose = [(get(f"c{b}", slot[-1], it), get(f"v{b}", slot[-1], np.float64), np.empty(rows.size, np.int64))
+             for b in range(2)]
     (dc, dv, dn), (oc, ov, on) = loose
     kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
                      lo, hi, slot, dc, dv, dn, oc, ov, on)
     blocks = []
-    for cols, vals, count in loose:
+    for b, (cols, vals, count) in enumerate(loose):
         indptr = np.zeros(rows.size + 1, it)
         np.cumsum(count, out=indptr[1:])
-        packed = np.empty(indptr[-1], it), np.empty(indptr[-1])
+        packed = get(f"pc{b}", indptr[-1], it), get(f"pv{b}", indptr[-1], np.float64)
         kernels.compact_rows(slot, count, cols, vals, indptr, *packed)
         blocks.append((indptr, *packed))
     return tuple(blocks)

@@ -17,6 +17,7 @@ from .decomposition import Slabs, particle_work, slab_edges
 from .neighbors import NeighborSearch, cell_order, neighbor_list
 from .particles import DUMMY, FLUID, KIND_NAMES, WALL, Particles
 from .ppe import PressureSolver, SolveFailed, assemble
+from .scratch import Scratch
 from .probes import Probes
 from .scene import make_scene
 from .wavemaker import make_wavemaker
@@ -87,6 +88,7 @@ class Simulation:
         pad = (scene.layers + 1) * l0
         self.limits = (x0 - pad, x1 + pad, y0 - pad, y0 + 20 * (scene.box[3] - y0) + pad)
         self.search = NeighborSearch(self.re_max, (self.limits[0], self.limits[2]))
+        self.scratch = Scratch()  # the PPE's arrays, reused once each step's matrix is destroyed
         self.total_work = self.slabs.sum(float(particle_work(self.parts.kind).sum()))
         self.imbalance = self.max_imbalance = self._imbalance()
         self.rebalances = 0
@@ -266,7 +268,7 @@ class Simulation:
         The ghosts' col and solved must be current."""
         n = P.n_owned
         blocks = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
-                          self.lap_coef * self.n0_l, *self.row_range)
+                          self.lap_coef * self.n0_l, *self.row_range, self.scratch)
         excess = (P.n[:n][rows] - self.n0) / self.n0
         excess = np.where(P.kind[:n][rows] == WALL, np.maximum(excess, 0.0), excess)
         rhs = np.where(solved[:n][rows] == 1, self.rho / self.dt**2 * excess, 0.0)

@@ -37,15 +37,18 @@ def _dist(x, y, i, j):
 
 
 @njit(cache=True, parallel=True)
-def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet):
-    """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall)."""
+def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair):
+    """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall).
+    w_pair[k] keeps w of pair k (idx order): the PPE and the gradient at these positions reuse it."""
     for i in prange(n_rows):
         s = 0.0
         touched = 0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             r = _dist(x, y, i, j)
-            s += weight(r, re)
+            w = weight(r, re)
+            w_pair[k] = w
+            s += w
             if kind[j] == FLUID and r <= re:
                 touched = 1
         out[i] = s
@@ -131,7 +134,7 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
 
 @njit(cache=True, parallel=True)
 def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, slot,
-             dcols, dvals, dcount, ocols, ovals, ocount):
+             dcols, dvals, dcount, ocols, ovals, ocount, w_pair):
     """Rows of -lap p = rhs, split as PETSc's MPIAIJ wants them: columns this rank owns, [lo, hi),
     in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r
     (particle rows[r]) is written at slot[r] of both parts (room for its neighbours and the
@@ -141,8 +144,10 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
     (fluid and wall); a neighbour on the free surface (p = 0) adds to the diagonal only. A
     free-surface row is the Dirichlet row p_i = 0 (diagonal only), so the matrix stays symmetric
     and the same size from step to step; `shift` (relative) keeps a cluster without any p = 0
-    neighbour non-singular.
+    neighbour non-singular. w_pair: the pair weights at radius re if the density pass has them
+    (same radius), else empty.
     """
+    reuse = w_pair.size > 0
     for r in prange(rows.size):
         i = rows[r]
         a = slot[r]
@@ -154,7 +159,7 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
                 j = idx[k]
                 if kind[j] == DUMMY:
                     continue
-                w = weight(_dist(x, y, i, j), re)
+                w = w_pair[k] if reuse else weight(_dist(x, y, i, j), re)
                 if w == 0.0:
                     continue
                 diag += coef * w
@@ -225,11 +230,11 @@ def dummy_pressure(x, y, p, kind, n_rows, ptr, idx, rho, g):
 
 
 @njit(cache=True, parallel=True)
-def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_dummies, gx, gy):
+def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_dummies, gx, gy, w_pair):
     """<grad p>_i = (d/n0) sum_j (p_j - p^_i) r_ij w_ij / |r_ij|^2 over the fluid and wall neighbours,
     and the dummies too when they carry pressure; p^_i = p_i (seed) or the minimum over i and those
     neighbours (Koshizuka's stable form). One pass: sum p_j r w/r^2 and r w/r^2 apart, then
-    subtract p^_i times the second."""
+    subtract p^_i times the second. w_pair: the density pass's weights (radius re) of these pairs."""
     for i in prange(n_rows):
         gx[i] = 0.0
         gy[i] = 0.0
@@ -246,13 +251,12 @@ def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_du
                 continue
             rx = x[j] - x[i]
             ry = y[j] - y[i]
-            r2 = rx * rx + ry * ry
-            r = np.sqrt(r2)
-            if use_pmin and p[j] < ph and r <= re:
-                ph = p[j]
-            w = weight(r, re)
+            w = w_pair[k]
             if w == 0.0:
                 continue
+            if use_pmin and p[j] < ph:  # w > 0: within re
+                ph = p[j]
+            r2 = rx * rx + ry * ry
             f = w / r2
             sx += p[j] * f * rx
             sy += p[j] * f * ry

@@ -34,11 +34,13 @@ def apply_case_options(text, source):
             opts.setValue(flag[1:], value if value is not None else "")
 
 
-def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None):
+def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None,
+             w_pair=None):
     """The owned rows as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols, vals) sorted per row:
     columns in [lo, hi) (this rank's, local numbering) and the others (global numbering). One pass
     writes each row into room for all its neighbours; a copy packs the rows. With `scratch`, the
-    arrays are reused at the next call: destroy the matrix first."""
+    arrays are reused at the next call: destroy the matrix first. `w_pair`: the weights at `re` of
+    the pairs in idx order, when the density pass computed them."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = PETSc.IntType
     col = col.astype(it)
@@ -51,7 +53,7 @@ def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag
              for b in range(2)]
     (dc, dv, dn), (oc, ov, on) = loose
     kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
-                     lo, hi, slot, dc, dv, dn, oc, ov, on)
+                     lo, hi, slot, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
     blocks = []
     for b, (cols, vals, count) in enumerate(loose):
         indptr = np.zeros(rows.size + 1, it)

@@ -220,7 +220,7 @@ class Simulation:
             gx, gy = np.empty(n), np.empty(n)
             kernels.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
                                       self.case["mps"]["gradient"] == "pmin",
-                                      self.case["mps"]["dummy_pressure"], gx, gy)
+                                      self.case["mps"]["dummy_pressure"], gx, gy, self.w_pair)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
@@ -250,7 +250,9 @@ class Simulation:
         next to squeezed water would pull it into the bed, as seen at the flume's shoreline."""
         n = P.n_owned
         wet = np.empty(n, np.int8)
-        kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet)
+        # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
+        self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
+        kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
         rows = P.kind[:n] != DUMMY
         m_local = int(rows.sum())
         col = np.full(P.size, -1, np.int64)
@@ -268,7 +270,8 @@ class Simulation:
         The ghosts' col and solved must be current."""
         n = P.n_owned
         blocks = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
-                          self.lap_coef * self.n0_l, *self.row_range, self.scratch)
+                          self.lap_coef * self.n0_l, *self.row_range, self.scratch,
+                          self.w_pair if self.re_l == self.re_n else None)
         excess = (P.n[:n][rows] - self.n0) / self.n0
         excess = np.where(P.kind[:n][rows] == WALL, np.maximum(excess, 0.0), excess)
         rhs = np.where(solved[:n][rows] == 1, self.rho / self.dt**2 * excess, 0.0)
@@ -367,13 +370,15 @@ def warm_up():
     kernels.explicit_step(x, y, u, v, kind, n, ax, ay, 0.0, -9.81, 1e-3)
     kernels.collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3)
     wet = np.zeros(n, np.int8)
-    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet)
+    w_pair = np.empty(idx.size)
+    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
     col = np.arange(n, dtype=np.int64)
     solved = (np.arange(n) % 3 > 0).astype(np.int8)
     assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
+    assemble(x, y, kind, n, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
-    kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy)
+    kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
     from .probes import _pressure_sums
     _pressure_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), 0.21, np.zeros((2, 1)))

@@ -43,7 +43,7 @@ def test_number_density_of_interior_is_n0(re_l0):
     re = re_l0 * L0
     ptr, idx = neighbor_list(x, y, x.size, re)
     n, wet = np.empty(x.size), np.empty(x.size, np.int8)
-    kernels.number_density(x, y, np.zeros(x.size, np.int8), x.size, ptr, idx, re, n, wet)
+    kernels.number_density(x, y, np.zeros(x.size, np.int8), x.size, ptr, idx, re, n, wet, np.empty(idx.size))
     assert wet.all()  # every particle here is fluid with fluid neighbours
     n0, _ = kernels.lattice_constants(re_l0, L0)
     inner = interior(x, y, re)
@@ -75,7 +75,9 @@ def test_gradient_of_linear_is_exact(pmin, re_l0):
     kind = np.full(x.size, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, x.size, re)
     gx, gy = np.empty(x.size), np.empty(x.size)
-    kernels.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy)
+    w_pair = np.empty(idx.size)   # the density pass keeps the pair weights the gradient uses
+    kernels.number_density(x, y, kind, x.size, ptr, idx, re, np.empty(x.size), np.empty(x.size, np.int8), w_pair)
+    kernels.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair)
     inner = interior(x, y, re)
     np.testing.assert_allclose(gx[inner], -1200.0, rtol=1e-9)
     np.testing.assert_allclose(gy[inner], 9810.0, rtol=1e-9)

@@ -135,7 +135,7 @@ class PressureSolver:
             if self.pc_reuse > 1:
                 # an old preconditioner for the new matrix: fewer setups, more iterations
                 reuse = 0 < self._age < self.pc_reuse
-                self.ksp.setReusePreconditioner(reuse)
+                self.ksp.getPC().setReusePreconditioner(reuse)  # (petsc4py 3.18 has it on PC only)
                 self._age = self._age + 1 if reuse or self._age == 0 else 1
             self.setups += int(self.pc_reuse == 1 or self._age == 1)
             self.ksp.setOperators(A)

@@ -87,3 +87,28 @@ def test_ksp_residual_below_tolerance(system, pc):
     # a warm start from the answer needs (almost) no iterations
     p2, its2 = solver.solve(A, rhs, p)
     assert its2 <= 1
+
+
+def test_preconditioner_reuse_rebuilds_every_n_solves(system):
+    """solver.pc_reuse = 3: the preconditioner is built at solves 1, 4, 7 (PCSetUp counted by the
+    solver), and a reused one still solves to tolerance, on a matrix whose values change."""
+    sim, A, rhs, solved = system
+    from mps_petsc.ppe import PressureSolver
+    solver = PressureSolver(sim.comm, pc_reuse=3)
+    b = A.createVecRight()
+    PETSc.Log.begin()
+    setup = PETSc.Log.Event("PCSetUp")   # PETSc's own count of preconditioner builds
+    for k in range(7):
+        before = setup.getPerfInfo()["count"]
+        B = A.copy()
+        B.scale(1.0 + 0.05 * k)   # a new matrix each step, as in a run
+        p, its = solver.solve(B, rhs, np.zeros(rhs.size))
+        assert solver.setups == 1 + k // 3, (k, solver.setups)
+        assert (setup.getPerfInfo()["count"] > before) == (k % 3 == 0), k
+        x, r = B.createVecRight(), B.createVecLeft()
+        b.setArray(rhs)
+        x.setArray(p)
+        B.mult(x, r)
+        r.aypx(-1.0, b)
+        assert r.norm() <= 1e-6 * b.norm()
+        B.destroy()

@@ -161,7 +161,7 @@ def _sim_state(sim):
             "rebalances": sim.rebalances, "counts_at_start": sim.counts_at_start,
             # the adaptive time step's memory and the preconditioner's age
             "max_speed": sim.max_speed, "last_speed": sim.last_speed, "samples_done": sim.samples_done,
-            "dt_min": sim.dt_min, "pc_age": sim.solver._age, "pc_setups": sim.solver.setups}
+            "dt_min": sim.dt_min, "pc_setups": sim.solver.setups}
 
 
 def restore(out, sim, header):
@@ -203,9 +203,8 @@ def restore(out, sim, header):
     sim.max_courant, sim.rebalances = s["max_courant"], s["rebalances"]
     sim.max_speed, sim.last_speed, sim.samples_done = s["max_speed"], s["last_speed"], s["samples_done"]
     sim.dt_min, sim.solver.setups = s["dt_min"], s["pc_setups"]
-    # a new KSP builds its preconditioner at the first solve whatever the age: a run with
-    # solver.pc_reuse > 1 continues within the solver tolerance, not bit for bit
-    sim.solver._age = 0
+    # the fresh KSP builds its preconditioner at the first solve: a run with solver.pc_reuse > 1
+    # continues within the solver tolerance, not bit for bit
     sim.viscous_current = True  # ax, ay are particle fields, stored with the rest
     if same:
         sim.imbalance, sim.max_imbalance, sim.counts_at_start = s["imbalance"], s["max_imbalance"], s["counts_at_start"]

@@ -56,19 +56,9 @@ def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair):
 
 
 @njit(cache=True, parallel=True)
-def laplacian(x, y, f, n_rows, ptr, idx, re, coef, out):
-    """<lap f>_i = coef * sum_j (f_j - f_i) w_ij, coef = 2d/(lambda n0); over all kinds."""
-    for i in prange(n_rows):
-        s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            s += (f[j] - f[i]) * weight(_dist(x, y, i, j), re)
-        out[i] = coef * s
-
-
-@njit(cache=True, parallel=True)
 def viscous_acceleration(x, y, u, v, kind, n_rows, ptr, idx, re, coef, nu, ax, ay):
-    """nu <lap u>_i for fluid rows (both components in one pass), 0 elsewhere."""
+    """nu <lap u>_i for fluid rows (both components in one pass), 0 elsewhere, with
+    <lap f>_i = coef * sum_j (f_j - f_i) w_ij, coef = 2d/(lambda n0), over all kinds."""
     for i in prange(n_rows):
         su = 0.0
         sv = 0.0

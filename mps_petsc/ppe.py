@@ -64,19 +64,6 @@ def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag
     return tuple(blocks)
 
 
-def _split(indptr, cols, vals, lo, hi):
-    """One CSR in global columns as the (local, rest) blocks of assemble(); for small matrices."""
-    blocks = []
-    for mine in (True, False):
-        rows = [(cols[a:b], vals[a:b]) for a, b in zip(indptr[:-1], indptr[1:])]
-        keep = [((c >= lo) & (c < hi)) == mine for c, _ in rows]
-        part_c = [c[k] - (lo if mine else 0) for (c, _), k in zip(rows, keep)]
-        part_v = [v[k] for (_, v), k in zip(rows, keep)]
-        ptr = np.concatenate([[0], np.cumsum([c.size for c in part_c])]).astype(indptr.dtype)
-        blocks.append((ptr, np.concatenate(part_c + [cols[:0]]).astype(indptr.dtype), np.concatenate(part_v + [vals[:0]])))
-    return tuple(blocks)
-
-
 class PressureSolver:
     def __init__(self, comm, pc_reuse=1):
         self.comm = comm
@@ -101,19 +88,19 @@ class PressureSolver:
         return f"{self.ksp.getType()}+{self.ksp.getPC().getType()} rtol={self.ksp.getTolerances()[0]:g}"
 
     def matrix(self, blocks, n_global):
-        """The distributed matrix from assemble()'s two blocks, or from one CSR in global columns
-        (split here); PETSc takes the arrays without a copy (MatCreate*AIJWithArrays)."""
-        it = PETSc.IntType
+        """The distributed matrix from assemble()'s two blocks, taken without a copy
+        (MatCreate*AIJWithArrays); a single CSR in global columns (small test matrices) is copied."""
         if len(blocks) == 3:
             indptr, cols, vals = blocks
-            lo = self.comm.exscan(indptr.size - 1) or 0
-            blocks = _split(indptr.astype(it), cols.astype(it), vals, lo, lo + indptr.size - 1)
-        m = blocks[0][0].size - 1
-        sizes = ((m, n_global), (m, n_global))
-        if self.comm.Get_size() == 1:
-            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=blocks[0], comm=PETSc.COMM_WORLD)
+            m = indptr.size - 1
+            it = PETSc.IntType
+            A = PETSc.Mat().createAIJ(size=((m, n_global), (m, n_global)),
+                                      csr=(indptr.astype(it), cols.astype(it), vals), comm=PETSc.COMM_WORLD)
         else:
-            A = PETSc.Mat().createAIJWithArrays(size=sizes, csr=blocks, comm=PETSc.COMM_WORLD)
+            m = blocks[0][0].size - 1
+            A = PETSc.Mat().createAIJWithArrays(size=((m, n_global), (m, n_global)),
+                                                csr=blocks[0] if self.comm.Get_size() == 1 else blocks,
+                                                comm=PETSc.COMM_WORLD)
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 
@@ -132,12 +119,11 @@ class PressureSolver:
                     self.ksp = self._new_ksp()
                 self._sizes = A.getSizes()
                 self._age = 0
+            reuse = 0 < self._age < self.pc_reuse  # an old preconditioner for the new matrix
             if self.pc_reuse > 1:
-                # an old preconditioner for the new matrix: fewer setups, more iterations
-                reuse = 0 < self._age < self.pc_reuse
                 self.ksp.getPC().setReusePreconditioner(reuse)  # (petsc4py 3.18 has it on PC only)
-                self._age = self._age + 1 if reuse or self._age == 0 else 1
-            self.setups += int(self.pc_reuse == 1 or self._age == 1)
+            self._age = self._age + 1 if reuse else 1
+            self.setups += int(not reuse)
             self.ksp.setOperators(A)
             try:
                 self.ksp.solve(b, p)

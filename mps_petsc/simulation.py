@@ -80,7 +80,6 @@ class Simulation:
         self.probes = Probes(case, scene, comm)
         self.wavemaker = make_wavemaker(case)
         self.solver = PressureSolver(comm, case["solver"]["pc_reuse"])
-        self.search = None  # after the domain limits: its cells share their origin
         self.viscous_current = False  # ax, ay hold the viscous acceleration of the current positions
         self.kind_counts = {KIND_NAMES[k]: int(self.slabs.sum(int(np.sum(self.parts.kind == k))))
                             for k in KIND_NAMES}

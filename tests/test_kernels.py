@@ -60,9 +60,12 @@ def test_laplacian_of_quadratic_is_exact(re_l0):
     n0, lam = kernels.lattice_constants(re_l0, L0)
     f = 3.0 * x**2 - 1.5 * x * y + 2.0 * y**2 + 0.7 * x - 4.0 * y + 1.0  # lap f = 6 + 4 = 10
     ptr, idx = neighbor_list(x, y, x.size, re)
-    out = np.empty(x.size)
-    kernels.laplacian(x, y, f, x.size, ptr, idx, re, 2 * kernels.DIM / (lam * n0), out)
-    np.testing.assert_allclose(out[interior(x, y, re)], 10.0, rtol=1e-9)
+    ax, ay = np.empty(x.size), np.empty(x.size)
+    kind = np.zeros(x.size, np.int8)  # fluid: the viscous term is computed there
+    kernels.viscous_acceleration(x, y, f, -2 * f, kind, x.size, ptr, idx, re, 2 * kernels.DIM / (lam * n0),
+                                 0.5, ax, ay)
+    np.testing.assert_allclose(ax[interior(x, y, re)], 0.5 * 10.0, rtol=1e-9)    # nu lap f
+    np.testing.assert_allclose(ay[interior(x, y, re)], -2 * 0.5 * 10.0, rtol=1e-9)
 
 
 @pytest.mark.parametrize("pmin", [False, True], ids=["seed", "pmin"])

@@ -78,14 +78,19 @@ def checkpoint_t(d):
         return float(f.attrs["t"])
 
 
+def runs_to(case, end, tag, tmp_path_factory):
+    """{ranks: folder} of the case run to `end` on 1 and 2 ranks."""
+    out = {}
+    for ranks in (1, 2):
+        out[ranks] = tmp_path_factory.mktemp(f"{tag}{ranks}")
+        ok(run(case, out[ranks], "--end-time", end, ranks=ranks))
+    return out
+
+
 @pytest.fixture(scope="module")
 def ref(DAM, tmp_path_factory):
     """Uninterrupted runs to END on 1 and 2 ranks."""
-    out = {}
-    for ranks in (1, 2):
-        d = tmp_path_factory.mktemp(f"ref{ranks}")
-        ok(run(DAM, d, "--end-time", END, ranks=ranks))
-        out[ranks] = d
+    out = runs_to(DAM, END, "ref", tmp_path_factory)
     p = series(out[1])[1]["p:base"]
     assert p.max() > 1.5 * p[-1] > 1000.0  # Pa: the pressure under the column moves a lot
     print(f"\nuninterrupted 1 vs 2 ranks: largest relative probe difference {largest_difference(out[1], out[2]):.3g}")
@@ -95,12 +100,7 @@ def ref(DAM, tmp_path_factory):
 @pytest.fixture(scope="module")
 def halves(DAM, tmp_path_factory):
     """Runs stopped by --end-time HALF on 1 and 2 ranks (copied before each use)."""
-    out = {}
-    for ranks in (1, 2):
-        d = tmp_path_factory.mktemp(f"half{ranks}")
-        ok(run(DAM, d, "--end-time", HALF, ranks=ranks))
-        out[ranks] = d
-    return out
+    return runs_to(DAM, HALF, "half", tmp_path_factory)
 
 
 def copy(src, tmp_path, name="run"):

@@ -27,7 +27,7 @@ from .io import fsync_path
 from .particles import FIELDS, Particles
 
 NAME = "checkpoint.h5"
-FORMAT = 1
+FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
 # keys that may change between the segments of one run: they alter no result already computed
 FREE_KEYS = (("time", "end"), ("output", "checkpoint_interval"))
 
@@ -196,7 +196,7 @@ def restore(out, sim, header):
     for k, t in FIELDS.items():
         mine[k] = np.empty(int(counts[rank]), t)
         comm.Scatterv((data[k], counts) if rank == 0 else None, mine[k], root=0)
-    sim.parts = Particles(mine)
+    sim.set_particles(Particles(mine), halo_as_built=same)
     sim.t, sim.step_no, sim.dt = h["t"], h["step_no"], h["dt"]
     sim.ksp_its = [int(i) for i in its]
     s = h["sim"]

@@ -59,8 +59,9 @@ class Slabs:
     def owner(self, x):
         return np.searchsorted(self.edges, x, side="right") - 1
 
-    def _exchange(self, outgoing, width, k_max=None):
-        """Send outgoing[d] (rows x width) to rank d; returns {source: rows} of what arrived."""
+    def _exchange(self, outgoing, width, k_max=None, expect=None):
+        """Send outgoing[d] (rows x width) to rank d; returns {source: rows} of what arrived.
+        `expect` {source: rows}, when the receiver knows the counts (a refresh), saves the count messages."""
         r, size = self.rank, self.size
         if k_max is None:
             local = max((abs(d - r) for d, b in outgoing.items() if b.shape[0]), default=0)
@@ -72,9 +73,13 @@ class Slabs:
                 d = dest if 0 <= dest < size else MPI.PROC_NULL
                 s = src if 0 <= src < size else MPI.PROC_NULL
                 buf = np.ascontiguousarray(outgoing.get(dest, empty))
-                n_in = np.zeros(1, np.int64)
-                self.comm.Sendrecv(np.array([buf.shape[0]], np.int64), dest=d, recvbuf=n_in, source=s)
-                data = np.empty((int(n_in[0]) if s != MPI.PROC_NULL else 0, width))
+                if expect is None:
+                    n_in = np.zeros(1, np.int64)
+                    self.comm.Sendrecv(np.array([buf.shape[0]], np.int64), dest=d, recvbuf=n_in, source=s)
+                    n_in = int(n_in[0])
+                else:
+                    n_in = expect.get(s, 0)
+                data = np.empty((n_in if s != MPI.PROC_NULL else 0, width))
                 self.comm.Sendrecv(buf, dest=d, recvbuf=data, source=s)
                 if s != MPI.PROC_NULL:
                     got[s] = data
@@ -107,11 +112,12 @@ class Slabs:
                 out.append(d)
         return out
 
-    def build_halo(self, parts):
-        """Append ghosts from every partner to the owned particles; remembers the lists for refresh."""
+    def build_halo(self, parts, chosen_at="x"):
+        """Append ghosts from every partner to the owned particles; remembers the lists for refresh.
+        Ghosts are the owned particles whose field `chosen_at` is within the halo of a partner's slab."""
         n = parts.n_owned
         a = {k: parts.a[k][:n] for k in NAMES}
-        x, w = a["x"], self.halo_width
+        x, w = a[chosen_at], self.halo_width
         self._send = {}
         for d in self._partners():
             self._send[d] = np.flatnonzero((x >= self.edges[d] - w) & (x < self.edges[d + 1] + w))
@@ -130,7 +136,8 @@ class Slabs:
         src = dict(parts.a)
         if extra:
             src.update(extra)
-        got = self._exchange({d: _pack(src, i, names) for d, i in self._send.items()}, len(names), self._k_halo)
+        got = self._exchange({d: _pack(src, i, names) for d, i in self._send.items()}, len(names), self._k_halo,
+                             dict(self._recv))
         start = parts.n_owned
         for s, count in self._recv:
             for c, k in enumerate(names):

@@ -123,12 +123,12 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
 
 
 @njit(cache=True, parallel=True)
-def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, slot,
+def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, bounds, base,
              dcols, dvals, dcount, ocols, ovals, ocount, w_pair):
     """Rows of -lap p = rhs, split as PETSc's MPIAIJ wants them: columns this rank owns, [lo, hi),
-    in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r
-    (particle rows[r]) is written at slot[r] of both parts (room for its neighbours and the
-    diagonal) with dcount[r] and ocount[r] entries.
+    in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r is
+    particle rows[r], with dcount[r] and ocount[r] entries; the rows of chunk c (bounds[c] to
+    bounds[c+1]) are written one after the other from base[c] in both parts.
 
     A solved row: -<lap p>_i = coef * sum_j w_ij (p_i - p_j) over pressure-carrying neighbours
     (fluid and wall); a neighbour on the free surface (p = 0) adds to the diagonal only. A
@@ -138,37 +138,53 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
     (same radius), else empty.
     """
     reuse = w_pair.size > 0
-    for r in prange(rows.size):
-        i = rows[r]
-        a = slot[r]
-        md = 1
-        mo = 0
-        diag = 0.0
-        if solved[i]:
-            for k in range(ptr[i], ptr[i + 1]):
-                j = idx[k]
-                if kind[j] == DUMMY:
-                    continue
-                w = w_pair[k] if reuse else weight(_dist(x, y, i, j), re)
-                if w == 0.0:
-                    continue
-                diag += coef * w
-                if solved[j]:
-                    c = col[j]
-                    if lo <= c < hi:
-                        dcols[a + md] = c - lo
-                        dvals[a + md] = -coef * w
-                        md += 1
-                    else:
-                        ocols[a + mo] = c
-                        ovals[a + mo] = -coef * w
-                        mo += 1
-        dcols[a] = col[i] - lo
-        dvals[a] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
-        _sort_row(dcols, dvals, a, a + md)
-        _sort_row(ocols, ovals, a, a + mo)
-        dcount[r] = md
-        ocount[r] = mo
+    for c in prange(bounds.size - 1):
+        ad = base[c]
+        ao = base[c]
+        for r in range(bounds[c], bounds[c + 1]):
+            i = rows[r]
+            md = 1
+            mo = 0
+            diag = 0.0
+            if solved[i]:
+                for k in range(ptr[i], ptr[i + 1]):
+                    j = idx[k]
+                    if kind[j] == DUMMY:
+                        continue
+                    w = w_pair[k] if reuse else weight(_dist(x, y, i, j), re)
+                    if w == 0.0:
+                        continue
+                    diag += coef * w
+                    if solved[j]:
+                        cj = col[j]
+                        if lo <= cj < hi:
+                            dcols[ad + md] = cj - lo
+                            dvals[ad + md] = -coef * w
+                            md += 1
+                        else:
+                            ocols[ao + mo] = cj
+                            ovals[ao + mo] = -coef * w
+                            mo += 1
+            dcols[ad] = col[i] - lo
+            dvals[ad] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
+            _sort_row(dcols, dvals, ad, ad + md)
+            _sort_row(ocols, ovals, ao, ao + mo)
+            dcount[r] = md
+            ocount[r] = mo
+            ad += md
+            ao += mo
+
+
+@njit(cache=True)
+def chunk_room(ptr, rows, bounds):
+    """Worst-case offset of every chunk of PPE rows: room for each row's neighbours and diagonal."""
+    base = np.zeros(bounds.size, np.int64)
+    for c in range(bounds.size - 1):
+        room = 0
+        for r in range(bounds[c], bounds[c + 1]):
+            room += ptr[rows[r] + 1] - ptr[rows[r]] + 1
+        base[c + 1] = base[c] + room
+    return base
 
 
 @njit(cache=True, inline="always")
@@ -187,13 +203,27 @@ def _sort_row(cols, vals, a, b):
         vals[t + 1] = vj
 
 
-@njit(cache=True, parallel=True)
-def compact_rows(slot, count, cols, vals, indptr, out_cols, out_vals):
-    for r in prange(count.size):
-        a, b = slot[r], indptr[r]
-        for k in range(count[r]):
-            out_cols[b + k] = cols[a + k]
-            out_vals[b + k] = vals[a + k]
+@njit(cache=True)
+def unknowns(kind, nd, wet, beta_n0, n_rows, solved):
+    """Which rows the PPE solves: fluid not on the free surface (n >= beta n0) and wetted walls."""
+    for i in range(n_rows):
+        solved[i] = (kind[i] == FLUID and nd[i] >= beta_n0) or (kind[i] == WALL and wet[i] == 1)
+
+
+@njit(cache=True)
+def ppe_source(rows, kind, solved, nd, n0, coef, p, rhs, guess):
+    """The PPE's rhs, coef (n* - n0)/n0 on solved rows and 0 on Dirichlet rows (on walls only
+    compression counts: a wetted wall's deficit is its dry side), and the guess: the last pressure
+    on solved rows."""
+    for r in range(rows.size):
+        i = rows[r]
+        if solved[i]:
+            excess = (nd[i] - n0) / n0
+            rhs[r] = coef * (max(excess, 0.0) if kind[i] == WALL else excess)
+            guess[r] = p[i]
+        else:
+            rhs[r] = 0.0
+            guess[r] = 0.0
 
 
 @njit(cache=True, parallel=True)
@@ -268,3 +298,32 @@ def correct(x, y, u, v, kind, gx, gy, n_rows, dt, rho):
         v[i] += dv
         x[i] += dt * du
         y[i] += dt * dv
+
+
+@njit(cache=True)
+def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, dt, l0, out):
+    """The step's checks in one pass over the owned rows: out = [any non-finite value, any particle
+    moving more than l0 in a step, any fluid particle outside [x0, x1] x [y0, y1], the fastest
+    finite speed, the largest squared displacement from (xb, yb)]."""
+    bad = 0.0
+    fast = 0.0
+    gone = 0.0
+    top = 0.0
+    moved = 0.0
+    for i in range(n_rows):
+        if not (np.isfinite(x[i]) and np.isfinite(y[i]) and np.isfinite(u[i]) and np.isfinite(v[i])
+                and np.isfinite(p[i])):
+            bad = 1.0
+            continue
+        s = np.sqrt(u[i] * u[i] + v[i] * v[i])
+        top = max(top, s)
+        if s * dt > l0:
+            fast = 1.0
+        if kind[i] == FLUID and (x[i] < x0 or x[i] > x1 or y[i] < y0 or y[i] > y1):
+            gone = 1.0
+        moved = max(moved, (x[i] - xb[i]) ** 2 + (y[i] - yb[i]) ** 2)
+    out[0] = bad
+    out[1] = fast
+    out[2] = gone
+    out[3] = top
+    out[4] = moved

@@ -5,74 +5,78 @@ built with the largest radius in use; each kernel filters pairs by its own radiu
 serves number density, the PPE, the gradient and the next step's viscous term.
 
 Cells are half the radius wide (a 5 x 5 block is scanned: 6.25 re^2 of candidates against 9 re^2
-with cells of re), and each row is written once into a slot of fixed capacity, then compacted:
-one distance pass instead of a count pass and a fill pass. Rows are independent, so the scan runs
-in numba threads (`prange`); the result does not depend on the thread count.
+with cells of re). A counting sort by cell copies the coordinates into cell order, so the scan
+reads a column's five cells as one contiguous run. Rows are written one after the other with at
+most a fixed capacity each: one distance pass, no count pass. Threads (`prange`) take contiguous
+chunks of rows and write from the chunk's worst-case offset, then the chunks close up: with one
+thread the list is written in place. The result does not depend on the thread count.
 """
 import numpy as np
+import numba
 from numba import njit, prange
 
-from .scratch import Scratch
+from .scratch import Scratch, chunks, close_gaps
 
 SPLIT = 2  # cells per radius
 
 
 @njit(cache=True)
-def _bin(x, y, h, xmin, ymin, ncx, ncy):
+def _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys):
+    """Counting sort by cell: particles of cell c are order[start[c]:start[c+1]], in index order;
+    xs, ys get their coordinates in that order, so a scan reads them contiguously."""
     n = x.size
-    cell = np.empty(n, np.int64)
+    start[:] = 0
     for k in range(n):
         ix = min(max(int((x[k] - xmin) / h), 0), ncx - 1)
         iy = min(max(int((y[k] - ymin) / h), 0), ncy - 1)
-        cell[k] = iy + ix * ncy   # column by column: a long flume keeps neighbours close
-    # counting sort: particles of cell c are order[start[c]:start[c+1]], in index order
-    start = np.zeros(ncx * ncy + 1, np.int64)
-    for k in range(n):
-        start[cell[k] + 1] += 1
+        c = iy + ix * ncy   # column by column: a long flume keeps neighbours close
+        cell[k] = c
+        start[c + 1] += 1
     for c in range(ncx * ncy):
         start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(n, np.int32)
-    for k in range(n):
-        order[fill[cell[k]]] = k
-        fill[cell[k]] += 1
-    return cell, start, order
+    for k in range(n):  # start[c] runs through cell c, ending at its successor's start
+        c = cell[k]
+        f = start[c]
+        order[f] = k
+        xs[f] = x[k]
+        ys[f] = y[k]
+        start[c] = f + 1
+    for c in range(ncx * ncy, 0, -1):
+        start[c] = start[c - 1]
+    start[0] = 0
 
 
 @njit(cache=True, parallel=True)
-def _scan(x, y, n_rows, radius, cell, start, order, ncx, ncy, active, cap, slots, count):
-    """Neighbours of row i into slots[i, :cap]; count[i] is the true count (> cap: overflow)."""
+def _scan(x, y, xs, ys, radius, cell, start, order, ncx, ncy, active, cap, bounds, out, count):
+    """Neighbours of the rows of chunk c (rows bounds[c]..bounds[c+1]), written one row after the
+    other from out[bounds[c] * cap]: with one chunk, out is the CSR itself. count[i] is the true
+    count (> cap: overflow, the row is cut short)."""
     r2max = radius * radius
-    for i in prange(n_rows):
-        if not active[i]:
-            count[i] = 0
-            continue
-        ci = cell[i]
-        cy = ci % ncy
-        cx = ci // ncy
-        xi = x[i]
-        yi = y[i]
-        cnt = 0
-        for xx in range(max(cx - SPLIT, 0), min(cx + SPLIT + 1, ncx)):
-            column = xx * ncy
-            for c in range(column + max(cy - SPLIT, 0), column + min(cy + SPLIT + 1, ncy)):
-                for k in range(start[c], start[c + 1]):
-                    j = order[k]
-                    dx = x[j] - xi
-                    dy = y[j] - yi
-                    if dx * dx + dy * dy <= r2max and j != i:
-                        if cnt < cap:
-                            slots[i, cnt] = j
-                        cnt += 1
-        count[i] = cnt
-
-
-@njit(cache=True, parallel=True)
-def _compact(slots, count, ptr, idx):
-    for i in prange(count.size):
-        a = ptr[i]
-        for k in range(count[i]):
-            idx[a + k] = slots[i, k]
+    for c in prange(bounds.size - 1):
+        pos = bounds[c] * cap
+        for i in range(bounds[c], bounds[c + 1]):
+            cnt = 0
+            if active[i]:
+                ci = cell[i]
+                cy = ci % ncy
+                cx = ci // ncy
+                xi = x[i]
+                yi = y[i]
+                y_lo = max(cy - SPLIT, 0)
+                y_hi = min(cy + SPLIT + 1, ncy)
+                for xx in range(max(cx - SPLIT, 0), min(cx + SPLIT + 1, ncx)):
+                    column = xx * ncy
+                    for k in range(start[column + y_lo], start[column + y_hi]):  # cells in a column are contiguous
+                        dx = xs[k] - xi
+                        dy = ys[k] - yi
+                        if dx * dx + dy * dy <= r2max:
+                            j = order[k]
+                            if j != i:
+                                if cnt < cap:
+                                    out[pos + cnt] = j
+                                cnt += 1
+            count[i] = cnt
+            pos += min(cnt, cap)
 
 
 def cell_order(x, y, h, x0, y0, y1):
@@ -91,6 +95,7 @@ class NeighborSearch:
         self.radius, self.origin = radius, origin  # cells on a grid through origin, as cell_order
         self.cell = radius / SPLIT * (1.0 + 1e-9)
         self.cap = 16
+        self.chunks = None  # chunks of rows: one per numba thread unless set
         self.scratch = Scratch()  # the list returned is valid until the next search
 
     def __call__(self, x, y, n_rows, active=None):
@@ -106,20 +111,23 @@ class NeighborSearch:
         ymin = oy + np.floor((y.min() - oy) / h) * h
         ncx = int((x.max() - xmin) / h) + 1
         ncy = int((y.max() - ymin) / h) + 1
-        cell, start, order = _bin(x, y, h, xmin, ymin, ncx, ncy)
+        get = self.scratch.get
+        cell, start, order = get("cell", n, np.int64), get("start", ncx * ncy + 1, np.int64), get("order", n, np.int32)
+        xs, ys = get("xs", n, np.float64), get("ys", n, np.float64)
+        _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys)
         active = np.ones(n_rows, np.bool_) if active is None else np.ascontiguousarray(active[:n_rows], np.bool_)
         count = np.zeros(n_rows, np.int64)
+        bounds = chunks(n_rows, self.chunks or numba.get_num_threads())
         while True:
-            slots = self.scratch.get("slots", n_rows * self.cap, np.int32).reshape(n_rows, self.cap)
-            _scan(x, y, n_rows, self.radius, cell, start, order, ncx, ncy, active, self.cap, slots, count)
+            out = self.scratch.get("idx", n_rows * self.cap, np.int32)
+            _scan(x, y, xs, ys, self.radius, cell, start, order, ncx, ncy, active, self.cap, bounds, out, count)
             most = int(count.max())
             if most <= self.cap:
                 break
             self.cap = most + most // 8  # compressed water: grow with some room, rescan once
         np.cumsum(count, out=ptr[1:])
-        idx = self.scratch.get("idx", ptr[-1], np.int32)
-        _compact(slots, count, ptr, idx)
-        return ptr, idx
+        close_gaps((out,), bounds, bounds * self.cap, ptr[bounds])
+        return ptr, out[:ptr[-1]]
 
 
 def neighbor_list(x, y, n_rows, radius, active=None):

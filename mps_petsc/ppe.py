@@ -7,12 +7,14 @@ flag on the command line, or in the case's solver.options, takes over.
 """
 import shlex
 
+import numba
 import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import kernels
 from .presets import flag_values
+from .scratch import chunks, close_gaps
 
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
@@ -34,34 +36,32 @@ def apply_case_options(text, source):
             opts.setValue(flag[1:], value if value is not None else "")
 
 
-def assemble(x, y, kind, n_rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None,
-             w_pair=None):
-    """The owned rows as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols, vals) sorted per row:
-    columns in [lo, hi) (this rank's, local numbering) and the others (global numbering). One pass
-    writes each row into room for all its neighbours; a copy packs the rows. With `scratch`, the
-    arrays are reused at the next call: destroy the matrix first. `w_pair`: the weights at `re` of
-    the pairs in idx order, when the density pass computed them."""
+def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None,
+             w_pair=None, parts=None):
+    """The rows of particles `rows` (owned) as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols,
+    vals) sorted per row: columns in [lo, hi) (this rank's, local numbering) and the others (global
+    numbering). col: every particle's global row (-1 for none). Rows are written in one pass, in
+    chunks per numba thread (scratch.close_gaps). With `scratch`, the arrays are reused at the next
+    call: destroy the matrix first. `w_pair`: the weights at `re` of the pairs in idx order, when
+    the density pass computed them. `parts`: chunks of rows, one per numba thread unless given."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = PETSc.IntType
-    col = col.astype(it)
+    col = col.astype(it, copy=False)
     hi = np.iinfo(it).max if hi is None else hi
-    rows = np.flatnonzero(col[:n_rows] >= 0)
-    room = ptr[rows + 1] - ptr[rows] + 1
-    slot = np.zeros(rows.size + 1, np.int64)
-    np.cumsum(room, out=slot[1:])
-    loose = [(get(f"c{b}", slot[-1], it), get(f"v{b}", slot[-1], np.float64), np.empty(rows.size, np.int64))
-             for b in range(2)]
-    (dc, dv, dn), (oc, ov, on) = loose
+    bounds = chunks(rows.size, parts or numba.get_num_threads())
+    base = kernels.chunk_room(ptr, rows, bounds)
+    blocks = [(get(f"c{b}", base[-1], it), get(f"v{b}", base[-1], np.float64), get(f"n{b}", rows.size, np.int64))
+              for b in range(2)]
+    (dc, dv, dn), (oc, ov, on) = blocks
     kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
-                     lo, hi, slot, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
-    blocks = []
-    for b, (cols, vals, count) in enumerate(loose):
+                     lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
+    out = []
+    for cols, vals, count in blocks:
         indptr = np.zeros(rows.size + 1, it)
         np.cumsum(count, out=indptr[1:])
-        packed = get(f"pc{b}", indptr[-1], it), get(f"pv{b}", indptr[-1], np.float64)
-        kernels.compact_rows(slot, count, cols, vals, indptr, *packed)
-        blocks.append((indptr, *packed))
-    return tuple(blocks)
+        close_gaps((cols, vals), bounds, base, indptr[bounds])
+        out.append((indptr, cols[:indptr[-1]], vals[:indptr[-1]]))
+    return tuple(out)
 
 
 class PressureSolver:

@@ -226,6 +226,7 @@ def run(case, opts):
                    for k, (n, u) in enumerate(names)} if rank == 0 else {},
         "owned_per_rank": {"start": sim.counts_at_start, "end": counts_at_end},
         "imbalance": sim.max_imbalance, "imbalance_last": sim.imbalance, "rebalances": sim.rebalances,
+        "halo_builds": sim.halo_builds,  # this segment's (migration, cell order and new ghosts)
         # ru_maxrss is in KiB on Linux: the largest resident set of any rank, over the whole run
         "peak_rss_bytes": comm.allreduce(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, op=MPI.MAX),
         "memory_estimate_bytes": budget.memory(case, comm.Get_size())["rank0"],

@@ -11,6 +11,7 @@ from contextlib import contextmanager
 
 import numpy as np
 from mpi4py import MPI
+from petsc4py import PETSc
 
 from . import kernels
 from .decomposition import Slabs, particle_work, slab_edges
@@ -22,6 +23,9 @@ from .probes import Probes
 from .scene import make_scene
 from .wavemaker import make_wavemaker
 
+# ghosts and cell order are rebuilt once a particle has moved this far (in l0) since their last
+# build; the halo is 2 REBUILD_DISTANCE wider for it (a few more ghosts, no search over them)
+REBUILD_DISTANCE = 1.0
 DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 
@@ -74,9 +78,11 @@ class Simulation:
         self.n_global = int(counts.sum())
         # the scene's own histogram of work per lattice column: no particle exists yet
         edges = slab_edges(scene.column_x(), counts + ppe_rows, self.size)
-        # halo: the largest radius plus what a particle may travel in a step (one l0 at C <= 1)
-        self.slabs = Slabs(comm, edges, self.re_max + l0)
-        self.parts = Particles(scene.build(self.slabs.lo, self.slabs.hi))
+        # halo: the largest radius, what a particle may travel in a step (one l0 at C <= 1), and
+        # what owner and ghost may each move between two builds
+        self.slabs = Slabs(comm, edges, self.re_max + (1 + 2 * REBUILD_DISTANCE) * l0)
+        self.halo_builds = 0
+        self.set_particles(Particles(scene.build(self.slabs.lo, self.slabs.hi)))
         self.probes = Probes(case, scene, comm)
         self.wavemaker = make_wavemaker(case)
         self.solver = PressureSolver(comm, case["solver"]["pc_reuse"])
@@ -148,7 +154,7 @@ class Simulation:
         sl, dt = self.slabs, self.dt
         if self.nu > 0 and not self.viscous_current:  # first step: a search at the start positions
             with self.phase("halo"):
-                self.parts = sl.build_halo(sl.migrate(self.parts))
+                self.rebuild_halo()
             with self.phase("neighbors"):
                 ptr, idx = self.search(self.parts.x, self.parts.y, self.parts.n_owned,
                                        self.parts.kind[:self.parts.n_owned] == FLUID)
@@ -167,15 +173,15 @@ class Simulation:
                 self.max_imbalance = max(self.max_imbalance, self.imbalance)
                 if self.imbalance > par["rebalance_threshold"]:
                     self.rebalance()
-        with self.phase("halo"):  # owners (in cell order) and ghosts at the predicted positions
-            P = sl.migrate(self.parts)
-            x0, _, y0, y1 = self.limits
-            P = P.owned_in_order(cell_order(P.x, P.y, self.search.cell, x0, y0, y1))
-            self.parts = P = sl.build_halo(P)
+        with self.phase("halo"):  # ghosts at the predicted positions
+            if self.halo_stale or self.moved > REBUILD_DISTANCE * self.l0:
+                self.rebuild_halo()
+            else:
+                sl.refresh(self.parts, ("x", "y", "u", "v"))
+            P = self.parts
         n = P.n_owned
-        kind = P.kind[:n]
-        with self.phase("neighbors"):  # dummies need neighbours only to take their wall's pressure
-            ptr, idx = self.search(P.x, P.y, n, None if self.case["mps"]["dummy_pressure"] else kind != DUMMY)
+        with self.phase("neighbors"):
+            ptr, idx = self.search(P.x, P.y, n, self.active)
         col_cfg = self.case["collision"]
         if col_cfg["enabled"]:
             with self.phase("other"):
@@ -185,18 +191,18 @@ class Simulation:
                 sl.refresh(P, ("x", "y", "u", "v"))
 
         with self.phase("assembly"):
-            rows, col, solved, m_global = self.pressure_rows(P, ptr, idx)
+            solved = self.pressure_rows(P, ptr, idx)
         with self.phase("halo"):
-            sl.refresh(P, ("col", "solved"), extra={"col": col, "solved": solved})
+            sl.refresh(P, ("solved",), extra={"solved": solved})
         with self.phase("assembly"):
-            if m_global:
-                A, rhs = self.pressure_system(P, ptr, idx, rows, col, solved, m_global)
+            if self.m_global:
+                A, rhs, guess = self.pressure_system(P, ptr, idx, solved)
         its = 0
         with self.phase("solve"):
             p_new = np.zeros(0)
-            if m_global:
+            if self.m_global:
                 try:
-                    p_new, its = self.solver.solve(A, rhs, np.where(solved[:n][rows], P.p[:n][rows], 0.0))
+                    p_new, its = self.solver.solve(A, rhs, guess)
                 except SolveFailed as e:
                     raise RunError(f"step {self.step_no + 1}, t = {self.t + dt:.5f} s: {e}") from None
                 finally:
@@ -205,7 +211,7 @@ class Simulation:
         with self.phase("other"):
             p = P.p
             p[:n] = 0.0
-            p[:n][rows] = p_new
+            p[self.rows] = p_new
             if self.case["mps"]["clamp_negative"]:
                 np.maximum(p[:n], 0.0, out=p[:n])
         with self.phase("halo"):
@@ -235,73 +241,114 @@ class Simulation:
             with self.phase("other"):
                 self._viscous(P, ptr, idx)
 
+    def set_particles(self, parts, halo_as_built=False):
+        """Owned particles from outside the time loop. At the start, or a restart on another rank
+        count, the ghosts are built at the next step. A restart on the same ranks (halo_as_built)
+        takes the ghosts chosen at the last build (bx, by) back, so the run goes on as it would have."""
+        self.parts = parts
+        self.moved, self.halo_stale = 0.0, True
+        if halo_as_built:
+            self.parts = self.slabs.build_halo(parts, chosen_at="bx")
+            self._halo_built()
+
+    def rebuild_halo(self):
+        """Hand particles to their slab's owner, store the owned ones in cell order, and take new
+        ghosts; until a particle has moved REBUILD_DISTANCE l0 from where it was here (bx, by), steps
+        only refresh the ghosts' positions and velocities (the halo is wide enough for that)."""
+        sl = self.slabs
+        P = sl.migrate(self.parts)
+        x0, _, y0, y1 = self.limits
+        P = P.owned_in_order(cell_order(P.x, P.y, self.search.cell, x0, y0, y1))
+        P.bx[:], P.by[:] = P.x, P.y
+        self.parts = sl.build_halo(P)
+        self.halo_builds += 1
+        self._halo_built()
+
+    def _halo_built(self):
+        """What stays fixed until the next halo build: PPE numbering, which rows need neighbours."""
+        P = self.parts
+        self.number_rows()
+        # dummies need neighbours only to take their wall's pressure
+        self.active = None if self.case["mps"]["dummy_pressure"] else P.kind[:P.n_owned] != DUMMY
+        self.moved, self.halo_stale = 0.0, False
+
     def _viscous(self, P, ptr, idx):
         kernels.viscous_acceleration(P.x, P.y, P.u, P.v, P.kind, P.n_owned, ptr, idx, self.re_l,
                                      self.lap_coef, self.nu, P.ax, P.ay)
         self.viscous_current = True
 
+    def number_rows(self):
+        """PPE numbering, fixed between halo builds: every fluid and wall particle is a row, numbered
+        globally (exclusive scan of the owned counts); the ghosts' numbers come from their owners."""
+        P, n = self.parts, self.parts.n_owned
+        self.rows = np.flatnonzero(P.kind[:n] != DUMMY)
+        lo = self.slabs.exscan(self.rows.size)
+        self.row_range = (lo, lo + self.rows.size)  # this rank's PPE rows (and its diagonal block's columns)
+        self.m_global = self.slabs.sum(self.rows.size)
+        self.col = np.full(P.size, -1, PETSc.IntType)
+        self.col[self.rows] = lo + np.arange(self.rows.size)
+        self.slabs.refresh(P, ("col",), extra={"col": self.col})
+
     def pressure_rows(self, P, ptr, idx):
-        """Number density at the predicted positions, and which rows are solved. Every fluid and
-        wall particle is a PPE row, numbered globally (exclusive scan of the owned counts). A fluid
-        particle on the free surface (n < beta n0) gets the Dirichlet row p = 0. A wall particle is
-        solved when wet (a fluid particle within re) and Dirichlet when dry: the free-surface rule is
-        not applied to walls, whose missing neighbours are the dry side, not a surface. A p = 0 wall
-        next to squeezed water would pull it into the bed, as seen at the flume's shoreline."""
+        """Number density at the predicted positions, and which rows are solved (owned rows of the
+        returned mask). A fluid particle on the free surface (n < beta n0) gets the Dirichlet row
+        p = 0. A wall particle is solved when wet (a fluid particle within re) and Dirichlet when
+        dry: the free-surface rule is not applied to walls, whose missing neighbours are the dry
+        side, not a surface. A p = 0 wall next to squeezed water would pull it into the bed, as seen
+        at the flume's shoreline."""
         n = P.n_owned
-        wet = np.empty(n, np.int8)
+        wet = self.scratch.get("wet", n, np.int8)
         # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
         kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
-        rows = P.kind[:n] != DUMMY
-        m_local = int(rows.sum())
-        col = np.full(P.size, -1, np.int64)
-        lo = self.slabs.exscan(m_local)
-        self.row_range = (lo, lo + m_local)  # this rank's PPE rows (and its diagonal block's columns)
-        col[:n][rows] = lo + np.arange(m_local)
-        fluid = P.kind[:n] == FLUID
         solved = np.zeros(P.size, np.int8)
-        solved[:n] = (fluid & (P.n[:n] >= self.beta * self.n0)) | ((P.kind[:n] == WALL) & (wet == 1))
-        return rows, col, solved, self.slabs.sum(m_local)
+        kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        return solved
 
-    def pressure_system(self, P, ptr, idx, rows, col, solved, m_global):
-        """PETSc matrix of -lap p (owned rows) and its rhs: rho/dt^2 (n* - n0)/n0 on solved rows, 0 on
-        Dirichlet rows; on walls only compression counts (a wetted wall's deficit is its dry side).
-        The ghosts' col and solved must be current."""
-        n = P.n_owned
-        blocks = assemble(P.x, P.y, P.kind, n, ptr, idx, self.re_l, self.lap_coef, col, solved,
+    def pressure_system(self, P, ptr, idx, solved):
+        """PETSc matrix of -lap p (owned rows), its rhs rho/dt^2 (n* - n0)/n0 and the guess. The ghosts'
+        solved must be current."""
+        blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, idx, self.re_l, self.lap_coef, self.col, solved,
                           self.lap_coef * self.n0_l, *self.row_range, self.scratch,
                           self.w_pair if self.re_l == self.re_n else None)
-        excess = (P.n[:n][rows] - self.n0) / self.n0
-        excess = np.where(P.kind[:n][rows] == WALL, np.maximum(excess, 0.0), excess)
-        rhs = np.where(solved[:n][rows] == 1, self.rho / self.dt**2 * excess, 0.0)
-        return self.solver.matrix(blocks, m_global), rhs
+        rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
+        kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0, self.rho / self.dt**2, P.p, rhs, guess)
+        return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def _check(self, P, stage, t, step):
         """NaN/Inf, a particle out of the domain, or one moving more than l0 in a step (the halo's
-        margin: Courant number above 1), detected in the step they appear (collective)."""
+        margin: Courant number above 1), detected in the step they appear (collective). Also the
+        largest displacement since the ghosts were built (self.moved)."""
+        n = P.n_owned
+        x0, x1, y0, y1 = self.limits
+        flags = np.zeros(5)
+        kernels.health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
+                       self.dt, self.l0, flags)
+        glob = np.zeros(5)
+        self.comm.Allreduce(flags, glob, op=MPI.MAX)
+        self.moved = math.sqrt(glob[4])
+        self.max_courant = max(self.max_courant, self.courant(glob[3]))
+        self.last_speed = glob[3]
+        self.max_speed = max(self.max_speed, glob[3])
+        if glob[:3].any():
+            self._report(P, stage, t, step, int(np.flatnonzero(glob[:3])[0]), glob[3])
+
+    def _report(self, P, stage, t, step, k, top):
+        """Raise the RunError of check k (0 non-finite, 1 too fast, 2 out of the domain), naming the
+        particle: the fastest for k = 1, else the first found (collective)."""
         n = P.n_owned
         x, y, u, v, p = P.x[:n], P.y[:n], P.u[:n], P.v[:n], P.p[:n]
         bad = ~(np.isfinite(x) & np.isfinite(y) & np.isfinite(u) & np.isfinite(v) & np.isfinite(p))
         x0, x1, y0, y1 = self.limits
         speeds = np.where(bad, 0.0, np.hypot(u, v))
-        fast = speeds * self.dt > self.l0
-        out = (P.kind[:n] == FLUID) & ~bad & ((x < x0) | (x > x1) | (y < y0) | (y > y1))
-        speed = float(speeds.max()) if n else 0.0
         # a particle that left the domain in one jump is reported as the jump (the cause: dt too large)
-        flags = np.array([float(bad.any()), float(fast.any()), float(out.any()), speed])
-        glob = np.zeros(4)
-        self.comm.Allreduce(flags, glob, op=MPI.MAX)
-        self.max_courant = max(self.max_courant, self.courant(glob[3]))
-        self.last_speed = glob[3]
-        self.max_speed = max(self.max_speed, glob[3])
-        if not glob[:3].any():
-            return
-        k = int(np.flatnonzero(glob[:3])[0])
+        found_in = (bad, speeds * self.dt > self.l0,
+                    (P.kind[:n] == FLUID) & ~bad & ((x < x0) | (x > x1) | (y < y0) | (y > y1)))[k]
         what = ("non-finite value",
-                f"particle moved more than l0 in one step (Courant number {self.courant(glob[3]):.4g} > 1; "
+                f"particle moved more than l0 in one step (Courant number {self.courant(top):.4g} > 1; "
                 + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"),
                 "particle left the domain")[k]
-        i = np.flatnonzero((bad, fast, out)[k])
+        i = np.flatnonzero(found_in)
         if k == 1 and i.size:  # the fastest, whose Courant number the message gives
             i = i[[np.argmax(speeds[i])]]
         local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "
@@ -328,6 +375,7 @@ class Simulation:
         """Move the slab edges to equalize the work and hand the particles to their new owners."""
         self.slabs.set_edges(self.slabs.balanced_edges(self.parts, self.l0))
         self.parts = self.slabs.migrate(self.parts)
+        self.halo_stale = True
         self.rebalances += 1
         self.imbalance = self._imbalance()
 
@@ -371,10 +419,14 @@ def warm_up():
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
-    col = np.arange(n, dtype=np.int64)
-    solved = (np.arange(n) % 3 > 0).astype(np.int8)
-    assemble(x, y, kind, n, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
-    assemble(x, y, kind, n, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
+    col = np.arange(n, dtype=PETSc.IntType)
+    solved = np.zeros(n, np.int8)
+    kernels.unknowns(kind, nd, wet, 1.0, n, solved)
+    rows = np.arange(n)
+    assemble(x, y, kind, rows, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
+    assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
+    kernels.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
+    kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5))
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)

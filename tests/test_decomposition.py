@@ -17,3 +17,15 @@ def test_migration_and_halo_match_brute_force(ranks):
                        capture_output=True, text=True, timeout=300, env=env, cwd=ROOT)
     assert r.returncode == 0, r.stdout + r.stderr
     assert f"ok on {ranks} ranks" in r.stdout
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_reused_halo_holds_every_neighbour(ranks):
+    """Between halo builds the ghosts are only refreshed: at every search they must still hold each
+    particle within the radius of an owned one (brute force), at its owner's position."""
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    r = subprocess.run(["mpirun", "--oversubscribe", "-n", str(ranks), sys.executable,
+                        os.path.join(ROOT, "tests", "mpi", "halo_reuse_check.py")],
+                       capture_output=True, text=True, timeout=300, env=env, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"ok on {ranks} ranks" in r.stdout

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import DATA
 from mps_petsc import kernels
-from mps_petsc.neighbors import neighbor_list
+from mps_petsc.neighbors import NeighborSearch, neighbor_list
 from mps_petsc.particles import FLUID
 
 L0 = 0.02
@@ -95,6 +95,23 @@ def test_neighbor_list_matches_brute_force():
     for i in range(250):
         expect = set(np.flatnonzero((d[i] <= re) & (np.arange(400) != i)))
         assert set(idx[ptr[i]:ptr[i + 1]]) == expect
+
+
+def test_neighbor_list_does_not_depend_on_chunks():
+    """Rows written in chunks (one per thread) close up into the list one chunk writes, also when
+    the row capacity is too small at first and the search grows it."""
+    rng = np.random.default_rng(2)
+    x, y = rng.uniform(0, 0.3, 900), rng.uniform(0, 0.2, 900)
+    active = rng.uniform(size=700) > 0.2
+    lists = []
+    for parts in (1, 3):
+        search = NeighborSearch(0.03)
+        search.cap, search.chunks = 4, parts
+        ptr, idx = search(x, y, 700, active)
+        lists.append((ptr.copy(), idx.copy()))
+        assert search.cap > 4 and np.diff(ptr).max() > 4 and np.all(np.diff(ptr)[~active] == 0)
+    np.testing.assert_array_equal(lists[0][0], lists[1][0])
+    np.testing.assert_array_equal(lists[0][1], lists[1][1])
 
 
 def test_collision_removes_approach_and_keeps_momentum():

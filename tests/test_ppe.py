@@ -16,15 +16,16 @@ from mps_petsc.simulation import Simulation
 def system():
     case = load_case(os.path.join(CASES, "dam_break.toml"), ["particles.l0=0.0146"])
     sim = Simulation(case)
-    P = sim.parts = sim.slabs.build_halo(sim.parts)
+    sim.rebuild_halo()
+    P = sim.parts
     rng = np.random.default_rng(7)
     fluid = P.kind == FLUID
     # squeeze the column a little and jitter it, so the source term is not zero
     P.x[fluid] = P.x[fluid] * 0.99 + rng.normal(0, 0.03 * sim.l0, fluid.sum())
     P.y[fluid] = P.y[fluid] * 0.99 + rng.normal(0, 0.03 * sim.l0, fluid.sum())
     ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
-    rows, col, solved, m = sim.pressure_rows(P, ptr, idx)
-    A, rhs = sim.pressure_system(P, ptr, idx, rows, col, solved, m)
+    solved = sim.pressure_rows(P, ptr, idx)
+    A, rhs, _ = sim.pressure_system(P, ptr, idx, solved)
     yield sim, A, rhs, solved[:P.n_owned].astype(bool)
     A.destroy()
 
@@ -112,3 +113,22 @@ def test_preconditioner_reuse_rebuilds_every_n_solves(system):
         r.aypx(-1.0, b)
         assert r.norm() <= 1e-6 * b.norm()
         B.destroy()
+
+
+def test_blocks_do_not_depend_on_chunks(system):
+    """The PPE rows written in chunks (one per numba thread) close up into the blocks one chunk
+    writes: both MPIAIJ blocks, with the rank's columns split off as on a middle rank."""
+    from mps_petsc.ppe import assemble
+    sim, A, rhs, solved = system
+    P = sim.parts
+    ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
+    mask = sim.pressure_rows(P, ptr, idx)
+    m = sim.rows.size
+    lo, hi = m // 3, 2 * m // 3   # a diagonal block in the middle: both blocks have entries
+    out = [assemble(P.x, P.y, P.kind, sim.rows, ptr, idx, sim.re_l, sim.lap_coef, sim.col, mask,
+                    sim.lap_coef * sim.n0_l, lo, hi, parts=parts) for parts in (1, 4)]
+    for one, four in zip(*out):
+        for a, b in zip(one, four):
+            np.testing.assert_array_equal(a, b)
+    (dptr, dcols, _), (optr, ocols, _) = out[0]
+    assert dcols.size > m and ocols.size > 0 and dptr[-1] + optr[-1] == A.getInfo()["nz_used"]

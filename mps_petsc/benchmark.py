@@ -1,7 +1,7 @@
 """Benchmarks (not tests): dam-break runs at a given resolution and rank count, timed phases.
 
     python -m mps_petsc.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
-    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1]
+    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T]
     python -m mps_petsc.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
 Time loop only (start-up and numba compilation are reported apart). Ranks beyond the machine's
 cores run oversubscribed: they check correctness, their times mean nothing.
@@ -9,6 +9,7 @@ cores run oversubscribed: they check correctness, their times mean nothing.
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -34,25 +35,57 @@ def run_one(cells, ranks, steps, out, extra=(), case=CASE, l0=None, dt=None):
         return json.load(f)
 
 
+def segment(ranks, steps, out, start, extra, case, l0, dt):
+    """The phases of `steps` steps from the checkpoint in `start` (a run to some time t): the run goes
+    on in a copy of that folder with --restart; its summary minus the checkpoint's is the segment."""
+    shutil.copytree(start, out)
+    with open(os.path.join(out, "summary.json")) as f:
+        before = json.load(f)
+    t0 = before["end_time"]
+    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), os.path.join(os.path.dirname(sys.executable), "mps-flume"),
+           "run", case, "--out", out, "--restart", "--set", f"particles.l0={l0}", "--set", f"time.dt={dt}",
+           "--set", "output.interval=100", "--end-time", repr(t0 + dt * steps), *extra]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode:
+        sys.exit(f"benchmark run failed: {' '.join(cmd)}\n{r.stderr}")
+    with open(os.path.join(out, "summary.json")) as f:
+        s = json.load(f)
+    s["steps"] -= before["steps"]
+    s["wall_time_s"] -= before["wall_time_s"]
+    s["step_s"] = s["wall_time_s"] / s["steps"]
+    s["phase_seconds"] = {k: v - before["phase_seconds"].get(k, 0.0) for k, v in s["phase_seconds"].items()}
+    s["startup_s"] -= before["startup_s"]
+    return s
+
+
 def phases(args, tmp):
     print(f"{'particles':>9} {'re/l0':>5} {'ranks':>5} {'ms/step':>8} " + " ".join(f"{p:>9}" for p in PHASES)
-          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10}")
+          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10} {'builds':>6} {'run max u':>9}")
     runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what == "flume"
             else [dict(cells=c) for c in args.cells])
     for spec in runs:
         for re in args.re:
             for ranks in args.ranks:
                 extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}")
-                s = run_one(spec.get("cells"), ranks, args.steps, os.path.join(tmp, f"{re}-{ranks}"), extra,
-                            spec.get("case", CASE), spec.get("l0"), spec.get("dt"))
+                out = os.path.join(tmp, f"{re}-{ranks}")
+                if args.at:  # the steps after a run to args.at (on the most ranks asked for), restarted
+                    start = os.path.join(tmp, f"{re}-start")
+                    if not os.path.exists(start):
+                        run_one(None, max(args.ranks), args.at / args.dt, start, extra, FLUME, args.l0, args.dt)
+                    s = segment(ranks, args.steps, out, start, extra, FLUME, args.l0, args.dt)
+                else:
+                    s = run_one(spec.get("cells"), ranks, args.steps, out, extra, spec.get("case", CASE),
+                                spec.get("l0"), spec.get("dt"))
                 ph, n = s["phase_seconds"], s["steps"]
                 rest = sum(ph[p] for p in PHASES if p != "solve")
                 print(f"{s['particles']:>9} {re:>5g} {ranks:>5} {1e3 * s['step_s']:>8.1f} "
                       + " ".join(f"{1e3 * ph[p] / n:>9.2f}" for p in PHASES)
                       + f" {rest / ph['solve']:>10.2f} {s['ksp_iterations']['mean']:>6.1f}"
-                      f" {s['particles'] * n / s['wall_time_s'] / ranks:>14.0f} {s['startup_s']:>10.1f}")
+                      f" {s['particles'] * n / s['wall_time_s'] / ranks:>14.0f} {s['startup_s']:>10.1f}"
+                      f" {s['halo_builds']:>6} {s['max_speed']:>9.2f}")
     print("phase columns: ms per step, maximum over ranks; time loop only; rest/solve: every phase but "
-          "the KSP solve over the solve")
+          "the KSP solve over the solve; builds: halo builds (migration, cell order, new ghosts) in the steps"
+          + (f"; from a run to t = {args.at:g} s" if args.at else ""))
 
 
 def scaling(args, tmp):
@@ -80,6 +113,7 @@ def main():
     ap.add_argument("--cells", type=int, nargs="+", help="a / l0 of the dam break (90: ~20k, 175: ~70k particles)")
     ap.add_argument("--ranks", type=int, nargs="+")
     ap.add_argument("--steps", type=int)
+    ap.add_argument("--at", type=float, help="flume: time the steps after a run to this time (s), not from rest")
     args = ap.parse_args()
     default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20),
                "scaling": ([175], [1, 2, 3, 4], 20)}[args.what]

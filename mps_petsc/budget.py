@@ -23,6 +23,8 @@ NNZ_PETSC = 12          # PETSc AIJ per nonzero (float64 + int32)
 # (peak RSS, 1 rank): dam break at 21,540 particles, 262 MB (model +1.5 %), the 1/30 flume at
 # 74,175 particles, 452 MB (model -4.8 %); of what lies above the baseline, +7 % and -9 %.
 HYPRE_FACTOR = 0.4
+# l0 a particle may move before the ghosts and the cell order are rebuilt (the Simulation's halo)
+REBUILD_DISTANCE = 1.0
 MIN_HALOS_PER_SLAB = 2  # slab width, in halo widths, below which ranks hold more ghosts than particles
 
 
@@ -92,9 +94,10 @@ def steps(case, end=None):
 
 
 def halo_columns(case):
-    """Halo width in lattice columns: the largest radius plus one l0 (Simulation's Slabs)."""
+    """Halo width in lattice columns (Simulation's Slabs): the largest radius, one l0 a particle
+    may travel in a step, and REBUILD_DISTANCE each for owner and ghost between two halo builds."""
     m = case["mps"]
-    return max(m["re_density"], m["re_laplacian"]) + 1.0
+    return max(m["re_density"], m["re_laplacian"]) + 1.0 + 2 * REBUILD_DISTANCE
 
 
 def max_ranks(case):

@@ -143,9 +143,16 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
         ao = base[c]
         for r in range(bounds[c], bounds[c + 1]):
             i = rows[r]
-            md = 1
+            ci = col[i] - lo
+            md = 1      # the diagonal is written last, into the room kept at ad
             mo = 0
             diag = 0.0
+            below = 0   # columns under the diagonal's
+            # with particles in cell order, neighbours come in column order: a sort only when not
+            d_sorted = True
+            o_sorted = True
+            d_last = -1
+            o_last = -1
             if solved[i]:
                 for k in range(ptr[i], ptr[i + 1]):
                     j = idx[k]
@@ -158,17 +165,31 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
                     if solved[j]:
                         cj = col[j]
                         if lo <= cj < hi:
-                            dcols[ad + md] = cj - lo
+                            cj -= lo
+                            below += cj < ci
+                            d_sorted &= cj > d_last
+                            d_last = cj
+                            dcols[ad + md] = cj
                             dvals[ad + md] = -coef * w
                             md += 1
                         else:
+                            o_sorted &= cj > o_last
+                            o_last = cj
                             ocols[ao + mo] = cj
                             ovals[ao + mo] = -coef * w
                             mo += 1
-            dcols[ad] = col[i] - lo
-            dvals[ad] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
-            _sort_row(dcols, dvals, ad, ad + md)
-            _sort_row(ocols, ovals, ao, ao + mo)
+            if not d_sorted:
+                below = 0
+                _sort_row(dcols, dvals, ad + 1, ad + md)
+                while below < md - 1 and dcols[ad + 1 + below] < ci:
+                    below += 1
+            for s in range(ad, ad + below):  # the smaller columns move down one, the diagonal goes after them
+                dcols[s] = dcols[s + 1]
+                dvals[s] = dvals[s + 1]
+            dcols[ad + below] = ci
+            dvals[ad + below] = diag * (1.0 + shift) if diag > 0.0 else dirichlet_diag
+            if not o_sorted:
+                _sort_row(ocols, ovals, ao, ao + mo)
             dcount[r] = md
             ocount[r] = mo
             ad += md
@@ -189,8 +210,8 @@ def chunk_room(ptr, rows, bounds):
 
 @njit(cache=True, inline="always")
 def _sort_row(cols, vals, a, b):
-    """Insertion sort of cols[a:b] (carrying vals): O(entries + inversions), and with particles in
-    cell order a row comes nearly sorted (the diagonal first is the main inversion)."""
+    """Insertion sort of cols[a:b] (carrying vals): O(entries + inversions); between halo builds
+    particles drift from cell order and a row comes nearly sorted."""
     for s in range(a + 1, b):
         cj = cols[s]
         vj = vals[s]

@@ -25,25 +25,24 @@ def _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys):
     """Counting sort by cell: particles of cell c are order[start[c]:start[c+1]], in index order;
     xs, ys get their coordinates in that order, so a scan reads them contiguously."""
     n = x.size
+    cells = ncx * ncy
     start[:] = 0
     for k in range(n):
         ix = min(max(int((x[k] - xmin) / h), 0), ncx - 1)
         iy = min(max(int((y[k] - ymin) / h), 0), ncy - 1)
         c = iy + ix * ncy   # column by column: a long flume keeps neighbours close
         cell[k] = c
-        start[c + 1] += 1
-    for c in range(ncx * ncy):
-        start[c + 1] += start[c]
-    for k in range(n):  # start[c] runs through cell c, ending at its successor's start
+        start[c] += 1
+    for c in range(1, cells):  # start[c]: where cell c ends
+        start[c] += start[c - 1]
+    for k in range(n - 1, -1, -1):  # filled from the ends down: start[c] ends where cell c begins
         c = cell[k]
-        f = start[c]
+        f = start[c] - 1
         order[f] = k
         xs[f] = x[k]
         ys[f] = y[k]
-        start[c] = f + 1
-    for c in range(ncx * ncy, 0, -1):
-        start[c] = start[c - 1]
-    start[0] = 0
+        start[c] = f
+    start[cells] = n
 
 
 @njit(cache=True, parallel=True)

@@ -14,6 +14,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import kernels
+from .budget import REBUILD_DISTANCE, halo_columns
 from .decomposition import Slabs, particle_work, slab_edges
 from .neighbors import NeighborSearch, cell_order, neighbor_list
 from .particles import DUMMY, FLUID, KIND_NAMES, WALL, Particles
@@ -23,9 +24,6 @@ from .probes import Probes
 from .scene import make_scene
 from .wavemaker import make_wavemaker
 
-# ghosts and cell order are rebuilt once a particle has moved this far (in l0) since their last
-# build; the halo is 2 REBUILD_DISTANCE wider for it (a few more ghosts, no search over them)
-REBUILD_DISTANCE = 1.0
 DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 
@@ -78,9 +76,9 @@ class Simulation:
         self.n_global = int(counts.sum())
         # the scene's own histogram of work per lattice column: no particle exists yet
         edges = slab_edges(scene.column_x(), counts + ppe_rows, self.size)
-        # halo: the largest radius, what a particle may travel in a step (one l0 at C <= 1), and
-        # what owner and ghost may each move between two builds
-        self.slabs = Slabs(comm, edges, self.re_max + (1 + 2 * REBUILD_DISTANCE) * l0)
+        # the halo is 2 REBUILD_DISTANCE wider than one step needs, so that ghosts and cell order
+        # are rebuilt only once a particle has moved that far (a few more ghosts, never searched)
+        self.slabs = Slabs(comm, edges, halo_columns(case) * l0)
         self.halo_builds = 0
         self.set_particles(Particles(scene.build(self.slabs.lo, self.slabs.hi)))
         self.probes = Probes(case, scene, comm)

@@ -132,3 +132,23 @@ def test_blocks_do_not_depend_on_chunks(system):
             np.testing.assert_array_equal(a, b)
     (dptr, dcols, _), (optr, ocols, _) = out[0]
     assert dcols.size > m and ocols.size > 0 and dptr[-1] + optr[-1] == A.getInfo()["nz_used"]
+
+
+def test_rows_in_any_neighbour_order_give_the_same_blocks(system):
+    """Neighbours in column order (particles in cell order) skip the row sort; in any other order
+    (here every row reversed) the rows are sorted and come out the same."""
+    from mps_petsc.ppe import assemble
+    sim, A, rhs, solved = system
+    P = sim.parts
+    ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
+    mask = sim.pressure_rows(P, ptr, idx)
+    m = sim.rows.size
+    rev = np.concatenate([idx[ptr[i]:ptr[i + 1]][::-1] for i in range(P.n_owned)])
+    out = [assemble(P.x, P.y, P.kind, sim.rows, ptr, order, sim.re_l, sim.lap_coef, sim.col, mask,
+                    sim.lap_coef * sim.n0_l, m // 3, 2 * m // 3) for order in (idx, rev)]
+    for (p1, c1, v1), (p2, c2, v2) in zip(*out):
+        np.testing.assert_array_equal(p1, p2)
+        np.testing.assert_array_equal(c1, c2)
+        np.testing.assert_allclose(v1, v2, rtol=1e-13)
+        starts = p1[:-1]
+        assert np.all((np.diff(c1) > 0) | np.isin(np.arange(1, c1.size), starts[1:]))  # sorted rows

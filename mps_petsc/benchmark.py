@@ -1,7 +1,7 @@
 """Benchmarks (not tests): dam-break runs at a given resolution and rank count, timed phases.
 
     python -m mps_petsc.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
-    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T]
+    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T] [--repeat 3]
     python -m mps_petsc.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
 Time loop only (start-up and numba compilation are reported apart). Ranks beyond the machine's
 cores run oversubscribed: they check correctness, their times mean nothing.
@@ -13,6 +13,8 @@ import shutil
 import subprocess
 import sys
 import tempfile
+
+import numpy as np
 
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases")
@@ -60,31 +62,38 @@ def segment(ranks, steps, out, start, extra, case, l0, dt):
 
 def phases(args, tmp):
     print(f"{'particles':>9} {'re/l0':>5} {'ranks':>5} {'ms/step':>8} " + " ".join(f"{p:>9}" for p in PHASES)
-          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10} {'builds':>6} {'run max u':>9}")
+          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10} {'builds':>6}")
     runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what == "flume"
             else [dict(cells=c) for c in args.cells])
-    for spec in runs:
-        for re in args.re:
-            for ranks in args.ranks:
-                extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}")
-                out = os.path.join(tmp, f"{re}-{ranks}")
-                if args.at:  # the steps after a run to args.at (on the most ranks asked for), restarted
-                    start = os.path.join(tmp, f"{re}-start")
-                    if not os.path.exists(start):
-                        run_one(None, max(args.ranks), args.at / args.dt, start, extra, FLUME, args.l0, args.dt)
-                    s = segment(ranks, args.steps, out, start, extra, FLUME, args.l0, args.dt)
-                else:
-                    s = run_one(spec.get("cells"), ranks, args.steps, out, extra, spec.get("case", CASE),
-                                spec.get("l0"), spec.get("dt"))
-                ph, n = s["phase_seconds"], s["steps"]
-                rest = sum(ph[p] for p in PHASES if p != "solve")
-                print(f"{s['particles']:>9} {re:>5g} {ranks:>5} {1e3 * s['step_s']:>8.1f} "
-                      + " ".join(f"{1e3 * ph[p] / n:>9.2f}" for p in PHASES)
-                      + f" {rest / ph['solve']:>10.2f} {s['ksp_iterations']['mean']:>6.1f}"
-                      f" {s['particles'] * n / s['wall_time_s'] / ranks:>14.0f} {s['startup_s']:>10.1f}"
-                      f" {s['halo_builds']:>6} {s['max_speed']:>9.2f}")
-    print("phase columns: ms per step, maximum over ranks; time loop only; rest/solve: every phase but "
-          "the KSP solve over the solve; builds: halo builds (migration, cell order, new ghosts) in the steps"
+    configs = [(spec, re, ranks) for spec in runs for re in args.re for ranks in args.ranks]
+    rows = {k: [] for k in range(len(configs))}
+    for rep in range(args.repeat):  # repeats interleaved, so that a noisy minute hits every config alike
+        for k, (spec, re, ranks) in enumerate(configs):
+            extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}")
+            out = os.path.join(tmp, f"{re}-{ranks}-{rep}")
+            if args.at:  # the steps after a run to args.at (on the most ranks asked for), restarted
+                start = os.path.join(tmp, f"{re}-start")
+                if not os.path.exists(start):
+                    run_one(None, max(args.ranks), args.at / args.dt, start, extra, FLUME, args.l0, args.dt)
+                s = segment(ranks, args.steps, out, start, extra, FLUME, args.l0, args.dt)
+            else:
+                s = run_one(spec.get("cells"), ranks, args.steps, out, extra, spec.get("case", CASE),
+                            spec.get("l0"), spec.get("dt"))
+            shutil.rmtree(out)
+            ph, n = s["phase_seconds"], s["steps"]
+            rows[k].append([1e3 * s["step_s"]] + [1e3 * ph[p] / n for p in PHASES]
+                           + [sum(ph[p] for p in PHASES if p != "solve") / ph["solve"], s["ksp_iterations"]["mean"],
+                              s["particles"] * n / s["wall_time_s"] / ranks, s["startup_s"], s["halo_builds"],
+                              s["particles"]])
+    for k, (spec, re, ranks) in enumerate(configs):
+        v = np.median(np.array(rows[k]), axis=0)
+        ratios = [r[7] for r in rows[k]]
+        print(f"{v[12]:>9.0f} {re:>5g} {ranks:>5} {v[0]:>8.1f} " + " ".join(f"{x:>9.2f}" for x in v[1:7])
+              + f" {v[7]:>10.2f} {v[8]:>6.1f} {v[9]:>14.0f} {v[10]:>10.1f} {v[11]:>6.0f}"
+              + (f"   {min(ratios):.2f}-{max(ratios):.2f}" if len(ratios) > 1 else ""))
+    print(f"medians of {args.repeat} runs each; phase columns: ms per step, maximum over ranks; time loop only; "
+          "rest/solve: every phase but the KSP solve over the solve (last column: its range over the runs); "
+          "builds: halo builds (migration, cell order, new ghosts) in the steps"
           + (f"; from a run to t = {args.at:g} s" if args.at else ""))
 
 
@@ -113,6 +122,7 @@ def main():
     ap.add_argument("--cells", type=int, nargs="+", help="a / l0 of the dam break (90: ~20k, 175: ~70k particles)")
     ap.add_argument("--ranks", type=int, nargs="+")
     ap.add_argument("--steps", type=int)
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each configuration (medians are printed)")
     ap.add_argument("--at", type=float, help="flume: time the steps after a run to this time (s), not from rest")
     args = ap.parse_args()
     default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20),

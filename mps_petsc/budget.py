@@ -12,17 +12,17 @@ from .case import CaseError
 
 # Bytes, from the arrays the code allocates (see the sums in `memory`), calibrated on this machine:
 BASELINE = 206e6        # one rank after imports, the numba cache and a 470-particle run (measured)
-PARTICLE = 58           # x y u v p n gid (8 B each) + kind, body
-STEP_SCRATCH = 160      # per owned particle and step: du dv gx gy col solved wet cell order ptr ...
+PARTICLE = 90           # x y u v p n gid ax ay bx by (8 B each) + kind, body
+STEP_SCRATCH = 80       # per owned particle and step: solved wet col gx gy rhs guess rows counts ...
+SEARCH_SCRATCH = 44     # per particle a search sees: cell-ordered x y, cell, order, count, ptr
+CAP_SLACK = 1.25        # neighbour rows are written into room for the most any row has, plus an eighth
 LATTICE = 65            # per lattice point while the scene is classified (tracemalloc: 50-65 B)
 GATHER = 150            # per particle on rank 0 at a snapshot: gathered fields, argsort, sorted copy
-NNZ_ASSEMBLY = 16 + 4 + 12  # numpy CSR (int64 col + float64), its int32 copy, PETSc's AIJ copy
-NNZ_PETSC = 12          # PETSc AIJ per nonzero (float64 + int32)
-# What the solve holds beyond PETSc's matrix (hypre's ParCSR copy and BoomerAMG hierarchy, less what
-# the terms' overlap in time gives back), in PETSc matrices: least squares over two measured runs
-# (peak RSS, 1 rank): dam break at 21,540 particles, 262 MB (model +1.5 %), the 1/30 flume at
-# 74,175 particles, 452 MB (model -4.8 %); of what lies above the baseline, +7 % and -9 %.
-HYPRE_FACTOR = 0.4
+NNZ_ASSEMBLY = 12       # the PPE block PETSc takes without a copy (float64 + int32), room for every neighbour
+# What the solve holds per PETSc nonzero (hypre's ParCSR copy and the BoomerAMG hierarchy): least
+# squares over two measured runs (peak RSS, 1 rank, 20 steps): dam break at 21,660 particles,
+# 257 MB (model -1.1 %), the 1/30 flume at 74,175 particles, 384 MB (model +0.2 %).
+HYPRE_NNZ = 23.8
 # l0 a particle may move before the ghosts and the cell order are rebuilt (the Simulation's halo)
 REBUILD_DISTANCE = 1.0
 MIN_HALOS_PER_SLAB = 2  # slab width, in halo widths, below which ranks hold more ghosts than particles
@@ -111,7 +111,7 @@ def memory(case, ranks=1):
     sum over ranks, with the terms that make it up. The largest of: the scene's classification at
     start-up, a step (neighbour lists and the PPE while assembling and solving), a snapshot."""
     c, m = counts(case), case["mps"]
-    n, f, rows = c["particles"], c["fluid"], c["fluid"] + c["wall"]
+    n, rows = c["particles"], c["fluid"] + c["wall"]
     k_l, k_max = neighbours_within(m["re_laplacian"]), neighbours_within(max(m["re_density"], m["re_laplacian"]))
     own = n / ranks
     # ghosts: the halo's columns on both sides of a slab, at the mean column population
@@ -122,10 +122,10 @@ def memory(case, ranks=1):
         # particle store, doubled while migration and the halo build the next one
         "particles": 2 * PARTICLE * local,
         "startup": LATTICE * c["lattice"],
-        # two neighbour lists alive at once: viscous (fluid rows, re_laplacian), then every row at re_max
-        "neighbours": 8 * (f * k_l + rows * k_max) * share,
-        "step": STEP_SCRATCH * own + NNZ_ASSEMBLY * nnz,
-        "hypre": (NNZ_PETSC + NNZ_PETSC * HYPRE_FACTOR) * nnz,
+        # one list at re_max: int32 rows of fixed room for every owned particle, a weight per pair
+        "neighbours": 4 * CAP_SLACK * k_max * own + 8 * k_max * rows * share + SEARCH_SCRATCH * local,
+        "step": STEP_SCRATCH * own + NNZ_ASSEMBLY * rows * (1 + k_max) * share,
+        "hypre": HYPRE_NNZ * nnz,
         "snapshot": GATHER * n,
     }
     loop = parts["neighbours"] + parts["step"] + parts["hypre"]

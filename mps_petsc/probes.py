@@ -38,6 +38,33 @@ def _pressure_sums(x, y, p, kind, n, px, py, re, out):
                 out[1, k] += w
 
 
+@njit(cache=True)
+def _gauge_strips(x, y, kind, n, gx, half_width):
+    """Heights of the fluid particles in each gauge's strip |x - gx[k]| < half_width, in one pass:
+    (start, ys), gauge k's heights being ys[start[k]:start[k + 1]]."""
+    m = gx.size
+    start = np.zeros(m + 1, np.int64)
+    if m == 0:
+        return start, np.zeros(0)
+    x0, x1 = gx.min() - half_width, gx.max() + half_width
+    for i in range(n):
+        if kind[i] == FLUID and x0 < x[i] < x1:
+            for k in range(m):
+                if abs(x[i] - gx[k]) < half_width:
+                    start[k + 1] += 1
+    for k in range(m):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    ys = np.empty(start[m])
+    for i in range(n):
+        if kind[i] == FLUID and x0 < x[i] < x1:
+            for k in range(m):
+                if abs(x[i] - gx[k]) < half_width:
+                    ys[fill[k]] = y[i]
+                    fill[k] += 1
+    return start, ys
+
+
 def surface_level(ys, bed, l0):
     """Top of the contiguous water column above `bed` given the particle heights ys in the strip."""
     level = bed
@@ -75,12 +102,12 @@ class Probes:
         total = np.zeros_like(sums) if self.comm.Get_rank() == 0 else None
         self.comm.Reduce(sums, total, op=MPI.SUM, root=0)
 
-        fluid = kind == FLUID
-        strips = [y[fluid & (np.abs(x - g) < self.l0)] for g in self.gx]
-        strips = self.comm.gather(strips, root=0) if self.gx.size else None
+        start, ys = _gauge_strips(x, y, kind, n, self.gx, self.l0)
+        strips = self.comm.gather((start, ys), root=0) if self.gx.size else None
 
         front = None
         if self.front:
+            fluid = kind == FLUID
             local = np.array([x[fluid].max() + 0.5 * self.l0 if fluid.any() else -np.inf])
             glob = np.zeros(1)
             self.comm.Reduce(local, glob, op=MPI.MAX, root=0)
@@ -92,6 +119,6 @@ class Probes:
             pressure = np.where(total[1] > 0, total[0] / np.where(total[1] > 0, total[1], 1.0), 0.0)
         eta = np.zeros(self.gx.size)
         for k in range(self.gx.size):
-            ys = np.concatenate([s[k] for s in strips])
+            ys = np.concatenate([ys[start[k]:start[k + 1]] for start, ys in strips])
             eta[k] = surface_level(ys, self.bed[k], self.l0) - self.still_water
         return pressure, eta, front

@@ -1,8 +1,10 @@
 """The MPS time loop (fractional step, SPEC §1) on N ranks; one rank is N = 1.
 
-Per step: migration + halo; explicit viscosity and gravity; ghost refresh; neighbour list at the
-predicted positions; collision; number density, free-surface rule and PPE on PETSc; ghost
-pressures; pressure gradient and correction; checks; probes. Each phase is timed.
+Per step: explicit viscosity (from the previous step's list) and gravity; checks; the halo at the
+predicted positions (rebuilt with migration and cell order once a particle has moved
+REBUILD_DISTANCE since the last build, else the ghosts refreshed); neighbour list; collision;
+number density, free-surface rule and PPE on PETSc; ghost pressures; pressure gradient and
+correction; checks; the next step's viscous term. Each phase is timed.
 """
 import math
 import time
@@ -17,7 +19,7 @@ from . import kernels
 from .budget import REBUILD_DISTANCE, halo_columns
 from .decomposition import Slabs, particle_work, slab_edges
 from .neighbors import NeighborSearch, cell_order, neighbor_list
-from .particles import DUMMY, FLUID, KIND_NAMES, WALL, Particles
+from .particles import DUMMY, FLUID, KIND_NAMES, Particles
 from .ppe import PressureSolver, SolveFailed, assemble
 from .scratch import Scratch
 from .probes import Probes
@@ -429,5 +431,6 @@ def warm_up():
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
-    from .probes import _pressure_sums
+    from .probes import _gauge_strips, _pressure_sums
     _pressure_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), 0.21, np.zeros((2, 1)))
+    _gauge_strips(x, y, kind, n, np.array([0.5]), 0.1)

@@ -256,13 +256,13 @@ def test_particle_estimate_matches_the_built_scene(path, sets):
 
 def test_memory_estimate_terms():
     """At the seed flume (74,175 particles, 1 rank): the terms as the model states them, and the
-    peak RSS measured here (452 MB, summary.json peak_rss_bytes) within 10 %."""
+    peak RSS measured here (384 MB, summary.json peak_rss_bytes) within 10 %."""
     case = load_case(FLUME)
     m = budget.memory(case)
     assert m["particles"] == 74175
     assert budget.neighbours_within(4.0) == 48 and budget.neighbours_within(2.1) == 12
     nnz = (62500 + 2327) * 49
-    assert m["parts"]["hypre"] == pytest.approx(nnz * 12 * (1 + budget.HYPRE_FACTOR))
-    assert m["rank0"] == pytest.approx(451.9e6, rel=0.10)
+    assert m["parts"]["hypre"] == pytest.approx(nnz * budget.HYPRE_NNZ)
+    assert m["rank0"] == pytest.approx(384.2e6, rel=0.10)
     two = budget.memory(case, 2)
     assert two["rank0"] < m["rank0"] and two["total"] > m["total"]   # each rank has its own baseline

@@ -93,3 +93,19 @@ def test_ranks_compiling_into_an_empty_numba_cache_together(tmp_path):
                       env={"NUMBA_CACHE_DIR": str(cache)})
         assert r.returncode == 0, r.stderr
         assert list(cache.rglob("*.nbi")), "numba wrote no cache index"
+
+
+def test_threads_give_the_same_run(runs, tmp_path):
+    """NUMBA_NUM_THREADS=2 on one rank (not under mpirun, which binds a rank to one core): the rows
+    are split among the threads in chunks that close up, and every row is summed by one thread, so
+    the run is the same bit for bit as with one thread."""
+    name, (case, *args) = "dam_break", RUNS["dam_break"]
+    two = tmp_path / "two"
+    r = mps_flume("run", os.path.join(CASES, case), "--out", two, *args, "--set", "output.interval=0.05",
+                  "-ksp_rtol", "1e-12", env={"NUMBA_NUM_THREADS": "2"})
+    assert r.returncode == 0, r.stderr
+    assert summary(two)["threads_per_rank"] == min(2, len(os.sched_getaffinity(0)))
+    assert summary(runs[name, 1])["threads_per_rank"] == 1
+    a, b = last_snapshot(runs[name, 1]), last_snapshot(two)
+    for k in ("x", "y", "u", "v", "p"):
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)

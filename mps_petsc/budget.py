@@ -15,7 +15,7 @@ BASELINE = 206e6        # one rank after imports, the numba cache and a 470-part
 PARTICLE = 90           # x y u v p n gid ax ay bx by (8 B each) + kind, body
 STEP_SCRATCH = 80       # per owned particle and step: solved wet col gx gy rhs guess rows counts ...
 SEARCH_SCRATCH = 44     # per particle a search sees: cell-ordered x y, cell, order, count, ptr
-CAP_SLACK = 1.25        # neighbour rows are written into room for the most any row has, plus an eighth
+CAP_SLACK = 1.25        # neighbour rows get room for the most any row has (plus an eighth), over the mean
 LATTICE = 65            # per lattice point while the scene is classified (tracemalloc: 50-65 B)
 GATHER = 150            # per particle on rank 0 at a snapshot: gathered fields, argsort, sorted copy
 NNZ_ASSEMBLY = 12       # the PPE block PETSc takes without a copy (float64 + int32), room for every neighbour
@@ -94,10 +94,10 @@ def steps(case, end=None):
 
 
 def halo_columns(case):
-    """Halo width in lattice columns (Simulation's Slabs): the largest radius, one l0 a particle
-    may travel in a step, and REBUILD_DISTANCE each for owner and ghost between two halo builds."""
+    """Halo width in lattice columns (Simulation's Slabs): the largest radius and REBUILD_DISTANCE
+    each for owner and ghost, the most either has moved since the halo build at any search."""
     m = case["mps"]
-    return max(m["re_density"], m["re_laplacian"]) + 1.0 + 2 * REBUILD_DISTANCE
+    return max(m["re_density"], m["re_laplacian"]) + 2 * REBUILD_DISTANCE
 
 
 def max_ranks(case):

@@ -133,6 +133,8 @@ class Slabs:
         """Copy the owners' current values of `names` (fields of parts, or arrays in `extra`) into the ghosts."""
         if self._k_halo == 0:
             return
+        if parts.size != parts.n_owned + sum(c for _, c in self._recv):
+            raise RuntimeError("refresh of particles that are not the last halo build's")
         src = dict(parts.a)
         if extra:
             src.update(extra)

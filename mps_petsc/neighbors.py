@@ -114,6 +114,8 @@ class NeighborSearch:
         cell, start, order = get("cell", n, np.int64), get("start", ncx * ncy + 1, np.int64), get("order", n, np.int32)
         xs, ys = get("xs", n, np.float64), get("ys", n, np.float64)
         _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys)
+        if active is not None and active.size < n_rows:  # the scan reads it unchecked
+            raise ValueError(f"active has {active.size} entries for {n_rows} rows")
         active = np.ones(n_rows, np.bool_) if active is None else np.ascontiguousarray(active[:n_rows], np.bool_)
         count = np.zeros(n_rows, np.int64)
         bounds = chunks(n_rows, self.chunks or numba.get_num_threads())

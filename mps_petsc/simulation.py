@@ -81,7 +81,7 @@ class Simulation:
         self.n_global = int(counts.sum())
         # the scene's own histogram of work per lattice column: no particle exists yet
         edges = slab_edges(scene.column_x(), counts + ppe_rows, self.size)
-        # the halo is 2 REBUILD_DISTANCE wider than one step needs, so that ghosts and cell order
+        # the halo is 2 REBUILD_DISTANCE wider than the search radius, so that ghosts and cell order
         # are rebuilt only once a particle has moved that far (a few more ghosts, never searched)
         self.slabs = Slabs(comm, edges, halo_columns(case) * l0)
         self.halo_builds = 0
@@ -319,9 +319,9 @@ class Simulation:
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def _check(self, P, stage, t, step):
-        """NaN/Inf, a particle out of the domain, or one moving more than l0 in a step (the halo's
-        margin: Courant number above 1), detected in the step they appear (collective). Also the
-        largest displacement since the ghosts were built (self.moved)."""
+        """NaN/Inf, a particle out of the domain, or one moving more than l0 in a step (Courant number
+        above 1: the flow is blowing up or dt is too large), detected in the step they appear
+        (collective). Also the largest displacement since the ghosts were built (self.moved)."""
         n = P.n_owned
         x0, x1, y0, y1 = self.limits
         flags = np.zeros(5)

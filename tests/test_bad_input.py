@@ -209,7 +209,7 @@ def test_run_refuses_more_memory_than_available(tmp_path):
 
 
 def test_too_many_ranks_every_rank_exits_2_one_line(tmp_path):
-    # the dam break at a/8: 32 + 2 x 5 lattice columns, halo 7 columns: at most 3 ranks
+    # the dam break at a/8: 32 + 2 x 5 lattice columns, halo 6 columns: at most 3 ranks
     r = mps_flume("run", DAM, "--out", tmp_path / "o", *COARSE, "--end-time", "0.001", ranks=5)
     one_line_error(r.returncode, r.stderr, "mpi ranks", "5 ranks for 42 lattice columns", "use at most 3",
                    mpirun=True)
@@ -218,15 +218,15 @@ def test_too_many_ranks_every_rank_exits_2_one_line(tmp_path):
 
 def test_rank_limit_rule():
     case = load_case(DAM, ["particles.l0=0.01825"])
-    # halo: re = 4 l0, one step's travel, 1 l0 for owner and ghost each between halo builds
-    assert budget.counts(case)["columns"] == 42 and budget.halo_columns(case) == 7
+    # halo: re = 4 l0, and 1 l0 for owner and ghost each between halo builds
+    assert budget.counts(case)["columns"] == 42 and budget.halo_columns(case) == 6
     assert budget.max_ranks(case) == 3
     with pytest.raises(CaseError) as e:
         budget.refuse_ranks(case, DAM, 4)
     assert e.value.key == "mpi ranks"
     budget.refuse_ranks(case, DAM, 3)
-    # the seed flume at l0 = 0.02 m: 2010 columns, 143 ranks
-    assert budget.max_ranks(load_case(FLUME)) == 143
+    # the seed flume at l0 = 0.02 m: 2010 columns, 167 ranks
+    assert budget.max_ranks(load_case(FLUME)) == 167
 
 
 # ---------------------------------------------------------------- the estimate itself

@@ -1,7 +1,11 @@
 """Run under mpirun: the coarse dam break, whose ghosts are rebuilt only once a particle has moved
 REBUILD_DISTANCE. At every neighbour search, each rank's particles (owned and ghosts) must hold every
 particle within the search radius of an owned one, at its owner's current position (brute force
-over all particles). Exits 0 if every search held and the halo was reused between builds."""
+over all particles). The run moves particles well under REBUILD_DISTANCE near the slab edges, so
+the worst case is then made on purpose: from a fresh build at jittered positions, the particles of
+even ranks move REBUILD_DISTANCE (the most the rule allows) in x and those of odd ranks the
+opposite way, towards each other across every edge, and the same check must hold (a halo 0.5 l0
+too narrow fails it). Exits 0 if every check held and the halo was reused between builds."""
 import sys
 
 import petsc4py
@@ -10,6 +14,7 @@ petsc4py.init(sys.argv[:1])
 import numpy as np
 from mpi4py import MPI
 
+from mps_petsc.budget import REBUILD_DISTANCE
 from mps_petsc.case import load_case
 from mps_petsc.simulation import Simulation, warm_up
 
@@ -45,13 +50,24 @@ def check(x, y, radius):
 
 
 sim.search.__class__ = CheckedSearch
-steps = 400  # the surge crosses the slab edges: a halo 1 l0 too narrow misses neighbours on 3 ranks
+steps = 400
 for _ in range(steps):
     sim.step()
+builds = sim.halo_builds
+# the worst case a build must cover: neighbours converging across every slab edge, from positions
+# off the lattice (on it, the edges' half-l0 gaps hide a halo up to 0.5 l0 too narrow)
+P = sim.parts
+P.x[:P.n_owned] += np.random.default_rng(sim.rank).uniform(-0.5, 0.5, P.n_owned) * sim.l0
+sim.rebuild_halo()
+P = sim.parts
+P.x[:P.n_owned] += (1 if sim.rank % 2 == 0 else -1) * REBUILD_DISTANCE * sim.l0
+sim.slabs.refresh(P, ("x", "y"))
+check(P.x, P.y, sim.search.radius)
 failures = sum(comm.allgather(failures), [])
-if not 2 <= sim.halo_builds < steps // 2:
-    failures.append(f"{sim.halo_builds} halo builds in {steps} steps: expected several, far fewer than steps")
+if not 2 <= builds < steps // 2:
+    failures.append(f"{builds} halo builds in {steps} steps: expected several, far fewer than steps")
 if sim.rank == 0:
     print("\n".join(failures[:10]) if failures else
-          f"ok on {sim.size} ranks: {searches[0]} searches, {sim.halo_builds} halo builds in {steps} steps")
+          f"ok on {sim.size} ranks: {searches[0]} searches, {builds} halo builds in {steps} steps, "
+          f"converging particles covered")
 sys.exit(1 if failures else 0)

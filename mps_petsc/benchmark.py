@@ -22,19 +22,24 @@ CASE = os.path.join(CASES, "dam_break.toml")
 FLUME = os.path.join(CASES, "flume_s30_T10.toml")
 
 
-def run_one(cells, ranks, steps, out, extra=(), case=CASE, l0=None, dt=None):
-    """The dam break at l0 = a/cells, dt scaled to keep the case's Courant number (or the case
-    given at l0, dt); its summary."""
-    if l0 is None:
-        l0, dt = 0.146 / cells, 0.0005 * 20 / cells
+def _launch(ranks, case, out, l0, dt, end, extra, restart=False):
+    """`mps-flume run` of the case at l0, dt to `end` under mpirun; its summary."""
     cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), os.path.join(os.path.dirname(sys.executable), "mps-flume"),
-           "run", case, "--out", out, "--overwrite", "--set", f"particles.l0={l0}", "--set", f"time.dt={dt}",
-           "--set", "output.interval=100", "--end-time", str(dt * steps), *extra]
+           "run", case, "--out", out, "--restart" if restart else "--overwrite", "--set", f"particles.l0={l0}",
+           "--set", f"time.dt={dt}", "--set", "output.interval=100", "--end-time", repr(end), *extra]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode:
         sys.exit(f"benchmark run failed: {' '.join(cmd)}\n{r.stderr}")
     with open(os.path.join(out, "summary.json")) as f:
         return json.load(f)
+
+
+def run_one(cells, ranks, steps, out, extra=(), case=CASE, l0=None, dt=None):
+    """The dam break at l0 = a/cells, dt scaled to keep the case's Courant number (or the case
+    given at l0, dt); its summary."""
+    if l0 is None:
+        l0, dt = 0.146 / cells, 0.0005 * 20 / cells
+    return _launch(ranks, case, out, l0, dt, dt * steps, extra)
 
 
 def segment(ranks, steps, out, start, extra, case, l0, dt):
@@ -43,15 +48,7 @@ def segment(ranks, steps, out, start, extra, case, l0, dt):
     shutil.copytree(start, out)
     with open(os.path.join(out, "summary.json")) as f:
         before = json.load(f)
-    t0 = before["end_time"]
-    cmd = ["mpirun", "--oversubscribe", "-n", str(ranks), os.path.join(os.path.dirname(sys.executable), "mps-flume"),
-           "run", case, "--out", out, "--restart", "--set", f"particles.l0={l0}", "--set", f"time.dt={dt}",
-           "--set", "output.interval=100", "--end-time", repr(t0 + dt * steps), *extra]
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode:
-        sys.exit(f"benchmark run failed: {' '.join(cmd)}\n{r.stderr}")
-    with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
+    s = _launch(ranks, case, out, l0, dt, before["end_time"] + dt * steps, extra, restart=True)
     s["steps"] -= before["steps"]
     s["wall_time_s"] -= before["wall_time_s"]
     s["step_s"] = s["wall_time_s"] / s["steps"]

@@ -22,7 +22,6 @@ import h5py
 import numpy as np
 from mpi4py import MPI
 
-from .decomposition import particle_work
 from .io import fsync_path
 from .particles import FIELDS, Particles
 
@@ -119,14 +118,7 @@ def write(out, sim, loop):
     Returns (seconds, bytes) on rank 0; raises OSError (with where) on every rank if it failed."""
     t0 = time.perf_counter()
     comm, rank = sim.comm, sim.rank
-    P, n = sim.parts, sim.parts.n_owned
-    counts = np.array(comm.allgather(n), np.int64)
-    fields = {}
-    for k in FIELDS:
-        a = np.ascontiguousarray(P.a[k][:n])
-        buf = np.empty(int(counts.sum()), a.dtype) if rank == 0 else None
-        comm.Gatherv(a, (buf, counts) if rank == 0 else None, root=0)
-        fields[k] = buf
+    fields, counts = sim.gather_owned(FIELDS)  # in each rank's order: a restart on as many ranks keeps it
     why, size = None, 0
     if rank == 0:
         path = os.path.join(out, NAME)
@@ -209,8 +201,7 @@ def restore(out, sim, header):
     if same:
         sim.imbalance, sim.max_imbalance, sim.counts_at_start = s["imbalance"], s["max_imbalance"], s["counts_at_start"]
     else:  # a new decomposition: its own balance and start counts
-        work = float(particle_work(sim.parts.kind).sum())
-        sim.imbalance = sim.max_imbalance = comm.allreduce(work, op=MPI.MAX) / (sim.total_work / size)
+        sim.imbalance = sim.max_imbalance = sim._imbalance()
         sim.counts_at_start = sim.rank_counts()
     return h["loop"]
 

@@ -106,7 +106,9 @@ def parse(argv):
             cmd, "a case file is needed"))
     if cmd in ("run", "stabilize") and opts["out"] is None:
         raise UsageError(f"--out is needed for {cmd}")
-    for key in ("half_width", "median_window", "impulsive_window", "threshold"):
+    if opts["restart"] and opts["overwrite"]:
+        raise UsageError("--restart: continues the run in --out, which --overwrite would delete")
+    for key in ("half_width", "median_window", "impulsive_window", "threshold", "checkpoint_wall", "end_time"):
         if opts[key] is not None:
             flag = "--" + key.replace("_", "-")
             try:
@@ -115,22 +117,6 @@ def parse(argv):
                 raise UsageError(f"{flag}: expected a number, got {opts[key]!r}") from None
             if not (0 < opts[key] < float("inf")):
                 raise UsageError(f"{flag}: must be > 0 and finite, got {opts[key]}")
-    if opts["restart"] and opts["overwrite"]:
-        raise UsageError("--restart: continues the run in --out, which --overwrite would delete")
-    if opts["checkpoint_wall"] is not None:
-        try:
-            opts["checkpoint_wall"] = float(opts["checkpoint_wall"])
-        except ValueError:
-            raise UsageError(f"--checkpoint-wall: expected a number of seconds, got {opts['checkpoint_wall']!r}") from None
-        if not 0 < opts["checkpoint_wall"] < float("inf"):
-            raise UsageError(f"--checkpoint-wall: must be > 0 and finite, got {opts['checkpoint_wall']}")
-    if opts["end_time"] is not None:
-        try:
-            opts["end_time"] = float(opts["end_time"])
-        except ValueError:
-            raise UsageError(f"--end-time: expected a number of seconds, got {opts['end_time']!r}") from None
-        if not opts["end_time"] > 0 or opts["end_time"] == float("inf"):
-            raise UsageError(f"--end-time: must be > 0 and finite, got {opts['end_time']}")
     return opts
 
 

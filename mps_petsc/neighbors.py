@@ -78,33 +78,19 @@ def _scan(x, y, xs, ys, radius, cell, start, order, ncx, ncy, active, cap, bound
             pos += min(cnt, cap)
 
 
-def cell_order(x, y, h, x0, y0, y1):
-    """Stable order of particles by cell of a fixed grid (column by column, as a search scans them): with
-    particles stored in this order, a row's neighbours come out nearly sorted, and neighbours sit
-    close in memory."""
-    ncy = int((y1 - y0) / h) + 1
-    key = np.floor((x - x0) / h).astype(np.int64) * ncy + np.clip(((y - y0) / h).astype(np.int64), 0, ncy - 1)
-    return np.argsort(key, kind="stable")
-
-
 class NeighborSearch:
     """Builds neighbour lists of one radius, remembering the row capacity that sufficed."""
 
     def __init__(self, radius, origin=(0.0, 0.0)):
-        self.radius, self.origin = radius, origin  # cells on a grid through origin, as cell_order
+        self.radius, self.origin = radius, origin  # cells on a grid through origin
         self.cell = radius / SPLIT * (1.0 + 1e-9)
         self.cap = 16
         self.chunks = None  # chunks of rows: one per numba thread unless set
         self.scratch = Scratch()  # the list returned is valid until the next search
 
-    def __call__(self, x, y, n_rows, active=None):
-        """CSR (ptr, idx) of all j != i with |r_j - r_i| <= radius, for rows i < n_rows; rows where
-        `active` is false stay empty (particles that need no neighbours, such as dummies)."""
-        n = x.size
-        ptr = np.zeros(n_rows + 1, np.int64)
-        if n == 0 or n_rows == 0:
-            return ptr, np.zeros(0, np.int32)
-        h = self.cell
+    def _bin(self, x, y):
+        """Every particle's cell on the grid through `origin`, and the counting sort by cell."""
+        n, h = x.size, self.cell
         ox, oy = self.origin
         xmin = ox + np.floor((x.min() - ox) / h) * h
         ymin = oy + np.floor((y.min() - oy) / h) * h
@@ -114,6 +100,21 @@ class NeighborSearch:
         cell, start, order = get("cell", n, np.int64), get("start", ncx * ncy + 1, np.int64), get("order", n, np.int32)
         xs, ys = get("xs", n, np.float64), get("ys", n, np.float64)
         _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys)
+        return cell, start, order, xs, ys, ncx, ncy
+
+    def cell_order(self, x, y):
+        """Stable order of the particles by cell, column by column, as the search scans them: with
+        particles stored in this order a row's neighbours come out in index order (PPE rows need no
+        sort), and neighbours sit close in memory."""
+        return self._bin(x, y)[2].astype(np.int64) if x.size else np.zeros(0, np.int64)
+
+    def __call__(self, x, y, n_rows, active=None):
+        """CSR (ptr, idx) of all j != i with |r_j - r_i| <= radius, for rows i < n_rows; rows where
+        `active` is false stay empty (particles that need no neighbours, such as dummies)."""
+        ptr = np.zeros(n_rows + 1, np.int64)
+        if x.size == 0 or n_rows == 0:
+            return ptr, np.zeros(0, np.int32)
+        cell, start, order, xs, ys, ncx, ncy = self._bin(x, y)
         if active is not None and active.size < n_rows:  # the scan reads it unchecked
             raise ValueError(f"active has {active.size} entries for {n_rows} rows")
         active = np.ones(n_rows, np.bool_) if active is None else np.ascontiguousarray(active[:n_rows], np.bool_)

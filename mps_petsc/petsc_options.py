@@ -19,6 +19,8 @@ import tempfile
 import numpy as np
 from petsc4py import PETSc
 
+from .presets import flag_values
+
 # legitimate, but read after the solve (PetscFinalize), by viewers or by X windows: never by a KSP
 READ_LATER = {"options_left", "options_view", "nox", "nox_warning", "checkstack",
               "viewer_binary_skip_info", "viewer_binary_skip_options", "display"}
@@ -133,8 +135,9 @@ def _dry_with_help(comm, options):
 
 
 def _case_names(case_options):
+    """The option names the case's solver.options sets (a negative number is a value, not a name)."""
     try:
-        return {w[1:] for w in shlex.split(case_options) if w.startswith("-") and len(w) > 1}
+        return {flag[1:] for flag, _ in flag_values(shlex.split(case_options))}
     except ValueError:
         return set()
 

@@ -154,7 +154,7 @@ def run(case, opts):
 
     keeper = checkpoint.Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
                                flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
-                                                       "peak_t": peak_t.tolist(), "end_time": end,
+                                                       "peak_t": peak_t.tolist(),
                                                        "probe_samples": probes_w.n_samples if rank == 0 else None})
     if restart:
         keeper.note_restart(header, loop, end)

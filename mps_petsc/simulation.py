@@ -18,7 +18,7 @@ from petsc4py import PETSc
 from . import kernels
 from .budget import REBUILD_DISTANCE, halo_columns
 from .decomposition import Slabs, particle_work, slab_edges
-from .neighbors import NeighborSearch, cell_order, neighbor_list
+from .neighbors import NeighborSearch, neighbor_list
 from .particles import DUMMY, FLUID, KIND_NAMES, Particles
 from .ppe import PressureSolver, SolveFailed, assemble
 from .scratch import Scratch
@@ -260,8 +260,7 @@ class Simulation:
         only refresh the ghosts' positions and velocities (the halo is wide enough for that)."""
         sl = self.slabs
         P = sl.migrate(self.parts)
-        x0, _, y0, y1 = self.limits
-        P = P.owned_in_order(cell_order(P.x, P.y, self.search.cell, x0, y0, y1))
+        P = P.owned_in_order(self.search.cell_order(P.x, P.y))
         P.bx[:], P.by[:] = P.x, P.y
         self.parts = sl.build_halo(P)
         self.halo_builds += 1
@@ -324,9 +323,9 @@ class Simulation:
         (collective). Also the largest displacement since the ghosts were built (self.moved)."""
         n = P.n_owned
         x0, x1, y0, y1 = self.limits
-        flags = np.zeros(5)
+        flags, where = np.zeros(5), np.empty(3, np.int64)
         kernels.health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
-                       self.dt, self.l0, flags)
+                       self.dt, self.l0, flags, where)
         glob = np.zeros(5)
         self.comm.Allreduce(flags, glob, op=MPI.MAX)
         self.moved = math.sqrt(glob[4])
@@ -334,29 +333,21 @@ class Simulation:
         self.last_speed = glob[3]
         self.max_speed = max(self.max_speed, glob[3])
         if glob[:3].any():
-            self._report(P, stage, t, step, int(np.flatnonzero(glob[:3])[0]), glob[3])
+            # a particle that left the domain in one jump is reported as the jump (the cause: dt too large)
+            k = int(np.flatnonzero(glob[:3])[0])
+            self._report(P, stage, t, step, k, int(where[k]), glob[3])
 
-    def _report(self, P, stage, t, step, k, top):
+    def _report(self, P, stage, t, step, k, i, top):
         """Raise the RunError of check k (0 non-finite, 1 too fast, 2 out of the domain), naming the
-        particle: the fastest for k = 1, else the first found (collective)."""
-        n = P.n_owned
-        x, y, u, v, p = P.x[:n], P.y[:n], P.u[:n], P.v[:n], P.p[:n]
-        bad = ~(np.isfinite(x) & np.isfinite(y) & np.isfinite(u) & np.isfinite(v) & np.isfinite(p))
-        x0, x1, y0, y1 = self.limits
-        speeds = np.where(bad, 0.0, np.hypot(u, v))
-        # a particle that left the domain in one jump is reported as the jump (the cause: dt too large)
-        found_in = (bad, speeds * self.dt > self.l0,
-                    (P.kind[:n] == FLUID) & ~bad & ((x < x0) | (x > x1) | (y < y0) | (y > y1)))[k]
+        particle: the fastest over all ranks for k = 1, else the first rank's (i: this rank's
+        particle of check k, -1 for none; collective)."""
         what = ("non-finite value",
                 f"particle moved more than l0 in one step (Courant number {self.courant(top):.4g} > 1; "
                 + ("lower time.courant_max)" if self.adaptive else "reduce time.dt or set time.adaptive = true)"),
                 "particle left the domain")[k]
-        i = np.flatnonzero(found_in)
-        if k == 1 and i.size:  # the fastest, whose Courant number the message gives
-            i = i[[np.argmax(speeds[i])]]
-        local = (f"particle {P.gid[i[0]]} at ({x[i[0]]:.4g}, {y[i[0]]:.4g}) m, "
-                 f"u = ({u[i[0]]:.3g}, {v[i[0]]:.3g}) m/s, p = {p[i[0]]:.4g} Pa") if i.size else None
-        every = self.comm.allgather((float(speeds[i[0]]) if i.size else -1.0, local))
+        local = (f"particle {P.gid[i]} at ({P.x[i]:.4g}, {P.y[i]:.4g}) m, "
+                 f"u = ({P.u[i]:.3g}, {P.v[i]:.3g}) m/s, p = {P.p[i]:.4g} Pa") if i >= 0 else None
+        every = self.comm.allgather((float(np.hypot(P.u[i], P.v[i])) if i >= 0 else -1.0, local))
         found = [f for _, f in every if f]
         named = max(every, key=lambda e: e[0])[1] if k == 1 else found[0]
         more = f" (and on {len(found) - 1} more ranks)" if len(found) > 1 else ""
@@ -375,16 +366,16 @@ class Simulation:
         return {name: [c[i] for c in every] for i, name in enumerate(KIND_NAMES.values())}
 
     def rebalance(self):
-        """Move the slab edges to equalize the work and hand the particles to their new owners."""
+        """Move the slab edges to equalize the work; the halo build hands the particles to their new owners."""
         self.slabs.set_edges(self.slabs.balanced_edges(self.parts, self.l0))
-        self.parts = self.slabs.migrate(self.parts)
-        self.halo_stale = True
+        self.rebuild_halo()
         self.rebalances += 1
         self.imbalance = self._imbalance()
 
     # --- gathering for output -------------------------------------------------------------
-    def gather_particles(self, names=("x", "y", "u", "v", "p", "n", "kind", "body", "gid")):
-        """Owned fields of all ranks on rank 0, sorted by global id (so output ignores the rank count)."""
+    def gather_owned(self, names):
+        """({field: owned values of rank 0, then rank 1, ...}, owned counts) on rank 0, (None, None)
+        elsewhere (collective)."""
         n = self.parts.n_owned
         counts = self.comm.gather(n, root=0)
         out = {}
@@ -393,7 +384,12 @@ class Simulation:
             buf = np.empty(sum(counts), a.dtype) if self.rank == 0 else None
             self.comm.Gatherv(a, (buf, counts) if self.rank == 0 else None, root=0)
             out[k] = buf
-        if self.rank != 0:
+        return (out, np.array(counts, np.int64)) if self.rank == 0 else (None, None)
+
+    def gather_particles(self, names=("x", "y", "u", "v", "p", "n", "kind", "body", "gid")):
+        """Owned fields of all ranks on rank 0, sorted by global id (so output ignores the rank count)."""
+        out, _ = self.gather_owned(names)
+        if out is None:
             return None
         order = np.argsort(out["gid"], kind="stable")
         return {k: v[order] for k, v in out.items()}
@@ -429,7 +425,7 @@ def warm_up():
     assemble(x, y, kind, rows, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
     assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
     kernels.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
-    kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5))
+    kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)

@@ -234,11 +234,18 @@ def _settings(n):
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 
-def _case_file(d, raw):
+def _case_file(d, data, name, scales):
+    """A drawn mutation of the coarse case `name` (`scales`: weight of the valid "scale" mutation), in d."""
+    raw = data.draw(mutated(_coarse_raw(name), coarse=True, ops=HOSTILE + ["scale"] * scales))
     file = os.path.join(d, "case.toml")
     with open(file, "w") as f:
         f.write(dumps(raw))
     return file
+
+
+def _one_line_error(err, file):
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {file}: "), err
 
 
 def test_check_in_process_exits_0_or_2_with_one_line(capsys):
@@ -247,9 +254,8 @@ def test_check_in_process_exits_0_or_2_with_one_line(capsys):
     @_settings(40)
     @given(data=st.data(), name=st.sampled_from(sorted(COARSE)))
     def one(data, name):
-        raw = data.draw(mutated(_coarse_raw(name), coarse=True, ops=HOSTILE + ["scale"] * 4))
         with tempfile.TemporaryDirectory() as d:
-            file = _case_file(d, raw)
+            file = _case_file(d, data, name, 4)
             capsys.readouterr()
             rc = cli.main(["check", file])
             out, err = capsys.readouterr()
@@ -259,8 +265,7 @@ def test_check_in_process_exits_0_or_2_with_one_line(capsys):
             assert "particles" in out and "memory" in out and err == ""
         else:
             assert rc == 2 and out == "" and "Traceback" not in err
-            lines = err.strip().splitlines()
-            assert len(lines) == 1 and lines[0].startswith(f"error: {file}: "), err
+            _one_line_error(err, file)
 
     one()
     assert outcomes.count(0) >= 5 and outcomes.count(2) >= 5, outcomes
@@ -273,15 +278,13 @@ def test_run_exits_0_3_or_2_with_nothing_written():
     @_settings(6)
     @given(data=st.data(), name=st.sampled_from(sorted(COARSE)))
     def one(data, name):
-        raw = data.draw(mutated(_coarse_raw(name), coarse=True, ops=HOSTILE + ["scale"] * 12))
         with tempfile.TemporaryDirectory() as d:
-            file, out = _case_file(d, raw), os.path.join(d, "out")
+            file, out = _case_file(d, data, name, 12), os.path.join(d, "out")
             r = mps_flume("run", file, "--out", out, "--end-time", str(2 * COARSE[name][1]))
             outcomes.append(r.returncode)
             assert "Traceback" not in r.stderr, r.stderr
             if r.returncode == 2:
-                lines = r.stderr.strip().splitlines()
-                assert len(lines) == 1 and lines[0].startswith(f"error: {file}: "), r.stderr
+                _one_line_error(r.stderr, file)
                 assert os.listdir(d) == ["case.toml"]
             else:
                 assert r.returncode in (0, 3), r.stderr

@@ -79,16 +79,13 @@ def test_fixed_dt_past_the_courant_limit_is_refused(tmp_path):
 
 
 def test_fixed_dt_just_under_the_courant_limit_never_writes_nan(tmp_path):
-    """Courant 0.99 at the expected speed is accepted; the surge then goes faster than the scene's
-    estimate, so the run either ends or stops on the first step a particle crosses l0."""
+    """Courant 0.99 at the expected speed is accepted; the collapsing column's foot then goes faster
+    than the scene's estimate (measured: Courant 1.72 at step 11), and the run stops on the step a
+    particle first crosses l0, with finite records, before anything turns non-finite."""
     dt = 0.99 * (A / 8) / DAM_SPEED
     r = run(tmp_path, DAM, *DAM_COARSE, "--set", f"time.dt={dt}", "--end-time", "0.5")
-    assert r.returncode in (0, 3), r.stderr
-    if r.returncode == 3:
-        line, s = clean_failure(r, tmp_path, "particle moved more than l0 in one step", "> 1", "particle ")
-        assert 1 < s["max_courant"] < 2 and "nan" not in line.lower()
-    else:
-        assert summary(tmp_path)["max_courant"] <= 1
+    line, s = clean_failure(r, tmp_path, "particle moved more than l0 in one step", "> 1", "particle ")
+    assert 1 < s["max_courant"] < 2 and "nan" not in line.lower()
 
 
 def test_viscous_limit(tmp_path):

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 from mpi4py import MPI
 
-from .io import fsync_path
+from .io import fsync_path, probe_series
 from .particles import FIELDS, Particles
 
 NAME = "checkpoint.h5"
@@ -99,8 +99,7 @@ def _outputs_hold(out, h):
     probes = os.path.join(out, "probes.h5")
     try:
         with h5py.File(probes, "r") as f:  # as ProbeWriter will keep them: the common length, t <= t
-            n = min([f["time"].shape[0]] + [d.shape[0] for g in (f["pressure"], f["eta"]) for d in g.values()]
-                    + ([f["front"].shape[0]] if "front" in f else []))
+            n = probe_series(f)[1]
             kept = int(np.searchsorted(f["time"][:n], h["t"], side="right"))
         with h5py.File(os.path.join(out, "particles.h5"), "r") as f:
             f["snapshots"]

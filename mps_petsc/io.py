@@ -178,8 +178,7 @@ class ProbeWriter:
             self._dt, self._dfr = f["time"], f["front"] if self.front else None
             self._dp = [f["pressure"][n] for n in self.pressure_names]
             self._de = [f["eta"][n] for n in self.gauge_names]
-            every = [self._dt, *self._dp, *self._de] + ([self._dfr] if self.front else [])
-            n = min(d.shape[0] for d in every)
+            every, n = probe_series(f)
             keep = int(np.searchsorted(self._dt[:n], t_keep, side="right"))  # time is increasing
             for d in every:
                 d.resize((keep,))
@@ -257,16 +256,17 @@ class ProbeWriter:
         self.close()
 
 
+def probe_series(f):
+    """Every series dataset of an open probes.h5 (time first), and their common length: a writer killed
+    between two dataset resizes can leave unequal lengths, and only the common part holds."""
+    every = [f["time"], *f["pressure"].values(), *f["eta"].values()] + ([f["front"]] if "front" in f else [])
+    return every, min(d.shape[0] for d in every)
+
+
 def read_probes(path) -> dict:
     """{"time", "pressure": {name: arr}, "eta": {name: arr}, "front": arr or None, "attrs": dict}."""
     with h5py.File(path, "r") as f:
-        # a writer killed between two dataset resizes can leave unequal lengths: keep the common part
-        lengths = [f["time"].shape[0]]
-        for g in ("pressure", "eta"):
-            lengths += [d.shape[0] for d in f[g].values()]
-        if "front" in f:
-            lengths.append(f["front"].shape[0])
-        n = min(lengths)
+        n = probe_series(f)[1]
         return {
             "time": f["time"][:n],
             "pressure": {k: d[:n] for k, d in f["pressure"].items()},

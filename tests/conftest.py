@@ -15,7 +15,7 @@ import subprocess
 
 VENV_BIN = os.path.join(ROOT, ".venv", "bin")
 MPS = [os.path.join(VENV_BIN, "mps-flume")] if os.path.exists(os.path.join(VENV_BIN, "mps-flume")) \
-    else [sys.executable, "-m", "mps_petsc.cli"]
+    else [sys.executable, "-m", "mps_petsc.app.cli"]
 
 
 def mps_flume(*args, ranks=None, timeout=900, env=None):

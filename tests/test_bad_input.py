@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc import budget, cli
-from mps_petsc.case import SCHEMA, CaseError, Tables, Variant, load_case
+from mps_petsc.app import cli
+from mps_petsc.case import budget
+from mps_petsc.case.schema import SCHEMA, CaseError, Tables, Variant, load_case
 from mps_petsc.particles import DUMMY, FLUID, WALL
-from mps_petsc.scene import make_scene
+from mps_petsc.scene.build import make_scene
 
 DAM = os.path.join(CASES, "dam_break.toml")
 FLUME = os.path.join(CASES, "flume_s30_T10.toml")

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from mps_petsc.case import SCHEMA, CaseError, domain_box, load_case, parse_override
+from mps_petsc.case.schema import SCHEMA, CaseError, domain_box, load_case, parse_override
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc import formulas
-from mps_petsc.io import read_probes
+from mps_petsc.post import formulas
+from mps_petsc.output.hdf5 import read_probes
 
 G = 9.81
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from mps_petsc import formulas as F
+from mps_petsc.post import formulas as F
 
 RHO, G = 1000.0, 9.81
 

@@ -15,8 +15,9 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from conftest import CASES, mps_flume
-from mps_petsc import budget, cli
-from mps_petsc.case import SCHEMA, CaseError, load_case
+from mps_petsc.app import cli
+from mps_petsc.case import budget
+from mps_petsc.case.schema import SCHEMA, CaseError, load_case
 
 SHIPPED = sorted(glob.glob(os.path.join(CASES, "*.toml")))
 # the same cases made coarse, for the runs of the command line: (file, l0, dt)

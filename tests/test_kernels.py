@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import DATA
-from mps_petsc import kernels
-from mps_petsc.neighbors import NeighborSearch, neighbor_list
+from mps_petsc.mps import kernels
+from mps_petsc.mps.neighbors import NeighborSearch, neighbor_list
 from mps_petsc.particles import FLUID
 
 L0 = 0.02

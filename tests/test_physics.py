@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import CASES, DATA, mps_flume
-from mps_petsc.io import read_probes
-from mps_petsc.validation import front_errors, hydrostatic_error, load_martin_moyce
+from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.post.validation import front_errors, hydrostatic_error, load_martin_moyce
 
 RHO, G = 1000.0, 9.81
 

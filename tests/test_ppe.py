@@ -6,10 +6,10 @@ import pytest
 from petsc4py import PETSc
 
 from conftest import CASES
-from mps_petsc.case import load_case
-from mps_petsc.neighbors import neighbor_list
+from mps_petsc.case.schema import load_case
+from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.particles import FLUID
-from mps_petsc.simulation import Simulation
+from mps_petsc.simulation.step import Simulation
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +72,7 @@ def test_ksp_residual_below_tolerance(system, pc):
     opts = PETSc.Options()
     opts["pc_type"] = pc
     try:
-        from mps_petsc.ppe import PressureSolver
+        from mps_petsc.solver.ppe import PressureSolver
         solver = PressureSolver(sim.comm)
     finally:
         del opts["pc_type"]
@@ -94,7 +94,7 @@ def test_preconditioner_reuse_rebuilds_every_n_solves(system):
     """solver.pc_reuse = 3: the preconditioner is built at solves 1, 4, 7 (PCSetUp counted by the
     solver), and a reused one still solves to tolerance, on a matrix whose values change."""
     sim, A, rhs, solved = system
-    from mps_petsc.ppe import PressureSolver
+    from mps_petsc.solver.ppe import PressureSolver
     solver = PressureSolver(sim.comm, pc_reuse=3)
     b = A.createVecRight()
     PETSc.Log.begin()
@@ -118,7 +118,7 @@ def test_preconditioner_reuse_rebuilds_every_n_solves(system):
 def test_blocks_do_not_depend_on_chunks(system):
     """The PPE rows written in chunks (one per numba thread) close up into the blocks one chunk
     writes: both MPIAIJ blocks, with the rank's columns split off as on a middle rank."""
-    from mps_petsc.ppe import assemble
+    from mps_petsc.solver.ppe import assemble
     sim, A, rhs, solved = system
     P = sim.parts
     ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
@@ -137,7 +137,7 @@ def test_blocks_do_not_depend_on_chunks(system):
 def test_rows_in_any_neighbour_order_give_the_same_blocks(system):
     """Neighbours in column order (particles in cell order) skip the row sort; in any other order
     (here every row reversed) the rows are sorted and come out the same."""
-    from mps_petsc.ppe import assemble
+    from mps_petsc.solver.ppe import assemble
     sim, A, rhs, solved = system
     P = sim.parts
     ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)

@@ -1,11 +1,11 @@
-"""report.py on synthetic run folders (h5py + json written here; no solver run)."""
+"""post/report.py on synthetic run folders (h5py + json written here; no solver run)."""
 import json
 
 import h5py
 import numpy as np
 import pytest
 
-from mps_petsc.report import write_report, write_sweep_report
+from mps_petsc.post.report import write_report, write_sweep_report
 
 RUN_FIGS = ["fig04_bottom_pressure.png", "fig09_wave_heights.png", "fig10_profile.png",
             "fig11_profiles.png", "snapshot_impact.png"]

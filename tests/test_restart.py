@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, MPS, ROOT, mps_flume
-from mps_petsc.io import ProbeWriter, SnapshotWriter, read_probes
+from mps_petsc.output.hdf5 import ProbeWriter, SnapshotWriter, read_probes
 
 # the dam break with a probe at the foot of the back wall, under the collapsing column: its
 # pressure changes from the first step (the far wall is reached only near t = 0.22 s)
@@ -242,7 +242,7 @@ def test_checkpoints_leave_the_run_unchanged(DAM, ref, tmp_path):
 
 
 def test_flags():
-    from mps_petsc.cli import UsageError, parse
+    from mps_petsc.app.cli import UsageError, parse
     o = parse(["run", "c.toml", "--out", "d", "--restart", "--checkpoint-wall", "600"])
     assert o["restart"] and o["checkpoint_wall"] == 600.0
     for bad, why in ((["--checkpoint-wall", "0"], "must be > 0"), (["--checkpoint-wall", "x"], "expected a number"),

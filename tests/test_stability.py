@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.io import read_probes
+from mps_petsc.output.hdf5 import read_probes
 
 RHO, G = 1000.0, 9.81
 TANK = os.path.join(CASES, "hydrostatic.toml")
@@ -314,8 +314,8 @@ def test_violent_impact_wall_pressure(impact):
 # --- NaN/Inf caught in the step they appear -----------------------------------------------------
 
 def _simulation(viscosity):
-    from mps_petsc.case import load_case
-    from mps_petsc.simulation import Simulation
+    from mps_petsc.case.schema import load_case
+    from mps_petsc.simulation.step import Simulation
     case = load_case(TANK, ["particles.l0=0.05", "time.dt=0.005", f"physics.viscosity={str(viscosity).lower()}"])
     sim = Simulation(case)
     for _ in range(3):
@@ -326,7 +326,7 @@ def _simulation(viscosity):
 @pytest.mark.parametrize("field, value", [("u", np.nan), ("v", np.inf), ("y", np.nan)])
 def test_non_finite_value_named_in_its_step(field, value):
     from mps_petsc.particles import FLUID
-    from mps_petsc.simulation import RunError
+    from mps_petsc.simulation.step import RunError
     sim = _simulation(viscosity=False)
     P = sim.parts
     n = P.n_owned
@@ -344,7 +344,7 @@ def test_non_finite_velocity_with_viscosity_is_caught_within_one_radius():
     """With viscosity the NaN reaches the neighbours within re_laplacian in the same step (through
     the viscous term); the particle named is the injected one or one of those."""
     from mps_petsc.particles import FLUID
-    from mps_petsc.simulation import RunError
+    from mps_petsc.simulation.step import RunError
     sim = _simulation(viscosity=True)
     P = sim.parts
     n = P.n_owned

@@ -6,7 +6,7 @@ import time as clock
 import numpy as np
 import pytest
 
-from mps_petsc.stabilization import (AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, impact_time,
+from mps_petsc.post.stabilization import (AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, impact_time,
                                      initial_level, split, stabilize, stabilize_csv)
 
 DT = 0.002

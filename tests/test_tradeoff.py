@@ -7,10 +7,11 @@ import os
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc import presets, tradeoff
-from mps_petsc.case import load_case
-from mps_petsc.convergence import observed_order
-from mps_petsc.scene import make_scene
+from mps_petsc.case import presets
+from mps_petsc.tools import tradeoff
+from mps_petsc.case.schema import load_case
+from mps_petsc.tools.convergence import observed_order
+from mps_petsc.scene.build import make_scene
 
 DAM = os.path.join(CASES, "dam_break.toml")
 FLUME = os.path.join(CASES, "flume_s30_T10.toml")

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.io import read_probes
-from mps_petsc.wavemaker import Piston
+from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.scene.wavemaker import Piston
 
 S, T, L0 = 0.15, 1.0, 0.025
 

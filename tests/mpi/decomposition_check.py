@@ -6,7 +6,7 @@ import sys
 import numpy as np
 from mpi4py import MPI
 
-from mps_petsc.decomposition import Slabs
+from mps_petsc.parallel.slabs import Slabs
 from mps_petsc.particles import FIELDS, Particles
 
 comm = MPI.COMM_WORLD

@@ -14,9 +14,9 @@ petsc4py.init(sys.argv[:1])
 import numpy as np
 from mpi4py import MPI
 
-from mps_petsc.budget import REBUILD_DISTANCE
-from mps_petsc.case import load_case
-from mps_petsc.simulation import Simulation, warm_up
+from mps_petsc.case.budget import REBUILD_DISTANCE
+from mps_petsc.case.schema import load_case
+from mps_petsc.simulation.step import Simulation, warm_up
 
 comm = MPI.COMM_WORLD
 case = load_case("cases/dam_break.toml", ["particles.l0=0.0146"])

@@ -12,9 +12,9 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import kernels
-from .presets import flag_values
-from .scratch import chunks, close_gaps
+from ..mps import kernels
+from ..case.presets import flag_values
+from ..mps.scratch import chunks, close_gaps
 
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
@@ -25,7 +25,7 @@ class SolveFailed(RuntimeError):
 
 def apply_case_options(text, source):
     """Put the case's PETSc options into the database unless the command line already set them
-    (petsc_options.check then tries them all on a dry solve)."""
+    (solver.options.check then tries them all on a dry solve)."""
     opts = PETSc.Options()
     try:
         pairs = flag_values(shlex.split(text))

@@ -1,8 +1,8 @@
 """Benchmarks (not tests): dam-break runs at a given resolution and rank count, timed phases.
 
-    python -m mps_petsc.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
-    python -m mps_petsc.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T] [--repeat 3]
-    python -m mps_petsc.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
+    python -m mps_petsc.tools.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
+    python -m mps_petsc.tools.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T] [--repeat 3]
+    python -m mps_petsc.tools.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
 Time loop only (start-up and numba compilation are reported apart). Ranks beyond the machine's
 cores run oversubscribed: they check correctness, their times mean nothing.
 """
@@ -17,7 +17,7 @@ import tempfile
 import numpy as np
 
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
-CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "cases")
+CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "cases")
 CASE = os.path.join(CASES, "dam_break.toml")
 FLUME = os.path.join(CASES, "flume_s30_T10.toml")
 

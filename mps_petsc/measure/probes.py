@@ -11,8 +11,8 @@ import numpy as np
 from mpi4py import MPI
 from numba import njit
 
-from .kernels import weight
-from .particles import FLUID, DUMMY
+from ..mps.kernels import weight
+from ..particles import FLUID, DUMMY
 
 GAUGE_GAP = 1.5  # l0: a larger vertical gap ends the water column
 

@@ -66,7 +66,7 @@ class Progress:
 
 def time_step_problem(case, path):
     """A fixed dt past the stability limits fails before anything is written (never a silent blow-up)."""
-    from .scene import make_scene
+    from ..scene.build import make_scene
     t, l0 = case["time"], case["particles"]["l0"]
     if t["adaptive"]:
         return None
@@ -84,25 +84,25 @@ def run(case, opts):
     from .cli import error
     from mpi4py import MPI
 
-    from . import checkpoint
+    from ..output import checkpoint
 
     comm = MPI.COMM_WORLD
     rank = comm.Get_rank()
     out = opts["out"]
     # every refusal (exit 2) comes before the output folder exists: time step, ranks and memory,
     # PETSc flags, then the folder itself (or the checkpoint to continue)
-    from . import budget
+    from ..case import budget
     why = budget.refusal(case, opts["case"], comm) or time_step_problem(case, opts["case"])
     if why:
         return error(why)
     import petsc4py
     petsc4py.init([sys.argv[0]] + opts["petsc"], comm=comm)
-    from . import petsc_options, ppe
+    from ..solver import options, ppe
     try:
         ppe.apply_case_options(case["solver"]["options"], opts["case"])
     except ValueError as e:
         return error(str(e))
-    if why := petsc_options.check(comm, case["solver"]["options"]):
+    if why := options.check(comm, case["solver"]["options"]):
         return error(f"{opts['case']}: {why}")
     end = opts["end_time"] if opts["end_time"] is not None else case["time"]["end"]
     restart = opts.get("restart", False)
@@ -116,8 +116,8 @@ def run(case, opts):
         print(f"{case['case']['name']}: {'at least ' if case['time']['adaptive'] else ''}"
               f"{budget.steps(case, end):.0f} steps; memory "
               f"{budget.describe(case, comm.Get_size())}", flush=True)
-    from .io import ProbeWriter, SnapshotWriter, write_json_atomic
-    from .simulation import RunError, Simulation, warm_up
+    from ..output.hdf5 import ProbeWriter, SnapshotWriter, write_json_atomic
+    from ..simulation.step import RunError, Simulation, warm_up
 
     t_start = time.perf_counter()
     sim = Simulation(case, comm)
@@ -237,7 +237,7 @@ def run(case, opts):
         probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])
         snaps.close()
         if case["scene"]["kind"] == "flume":
-            from .analysis import analyze
+            from ..post.analysis import analyze
             flume = analyze(os.path.join(out, "probes.h5"), sim.scene, case,
                             sim.probes.pressure_info, sim.probes.gauge_info)
             summary["flume"] = flume

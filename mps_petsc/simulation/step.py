@@ -15,16 +15,16 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import kernels
-from .budget import REBUILD_DISTANCE, halo_columns
-from .decomposition import Slabs, particle_work, slab_edges
-from .neighbors import NeighborSearch, neighbor_list
-from .particles import DUMMY, FLUID, KIND_NAMES, Particles
-from .ppe import PressureSolver, SolveFailed, assemble
-from .scratch import Scratch
-from .probes import Probes
-from .scene import make_scene
-from .wavemaker import make_wavemaker
+from ..mps import kernels
+from ..case.budget import REBUILD_DISTANCE, halo_columns
+from ..parallel.slabs import Slabs, particle_work, slab_edges
+from ..mps.neighbors import NeighborSearch, neighbor_list
+from ..particles import DUMMY, FLUID, KIND_NAMES, Particles
+from ..solver.ppe import PressureSolver, SolveFailed, assemble
+from ..mps.scratch import Scratch
+from ..measure.probes import Probes
+from ..scene.build import make_scene
+from ..scene.wavemaker import make_wavemaker
 
 DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
@@ -430,6 +430,6 @@ def warm_up():
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
-    from .probes import _gauge_strips, _pressure_sums
+    from ..measure.probes import _gauge_strips, _pressure_sums
     _pressure_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), 0.21, np.zeros((2, 1)))
     _gauge_strips(x, y, kind, n, np.array([0.5]), 0.1)

@@ -6,7 +6,7 @@ may be ghosts; it filters neighbours by its own radius. No MPI here.
 import numpy as np
 from numba import njit, prange
 
-from .particles import FLUID, WALL, DUMMY
+from ..particles import FLUID, WALL, DUMMY
 
 DIM = 2
 

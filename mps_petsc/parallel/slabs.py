@@ -9,7 +9,7 @@ with Sendrecv over rank offsets 1..K, K the largest offset any rank needs.
 import numpy as np
 from mpi4py import MPI
 
-from .particles import DUMMY, FIELDS, Particles
+from ..particles import DUMMY, FIELDS, Particles
 
 NAMES = list(FIELDS)
 

@@ -19,7 +19,7 @@ import tempfile
 import numpy as np
 from petsc4py import PETSc
 
-from .presets import flag_values
+from ..case.presets import flag_values
 
 # legitimate, but read after the solve (PetscFinalize), by viewers or by X windows: never by a KSP
 READ_LATER = {"options_left", "options_view", "nox", "nox_warning", "checkstack",

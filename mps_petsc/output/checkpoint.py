@@ -22,8 +22,8 @@ import h5py
 import numpy as np
 from mpi4py import MPI
 
-from .io import fsync_path, probe_series
-from .particles import FIELDS, Particles
+from .hdf5 import fsync_path, probe_series
+from ..particles import FIELDS, Particles
 
 NAME = "checkpoint.h5"
 FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
@@ -253,7 +253,7 @@ class Keeper:
 
     def save(self, reason):
         """Outputs on the disk first, then the checkpoint that counts on them."""
-        from .simulation import RunError
+        from ..simulation.step import RunError
         self.flush()
         sim = self.sim
         loop = dict(self.state(), next_ckpt=self.next_t, reason=reason,

@@ -64,7 +64,7 @@ def describe(name):
 
 def flag_values(words):
     """[(-flag, value or None)] of PETSc option words (a negative number is a value, not a flag);
-    ValueError naming the first word that is not a -flag. Shared with ppe.apply_case_options."""
+    ValueError naming the first word that is not a -flag. Shared with solver.ppe.apply_case_options."""
     out, k = [], 0
     while k < len(words):
         w = words[k]
@@ -132,7 +132,7 @@ def scale_dt(case, explicit):
         return
     dt, f = case["time"]["dt"], p["dt_factor"]
     if f > 1:
-        from .scene import make_scene
+        from ..scene.build import make_scene
         # a hair under the limit, so the Courant check (a strict >) stays quiet after rounding
         cap = (1 - 1e-6) * case["time"]["courant_max"] * case["particles"]["l0"] / make_scene(case).expected_speed
         case["time"]["dt"] = max(dt, min(dt * f, cap))

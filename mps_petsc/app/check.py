@@ -3,11 +3,11 @@ import math
 
 import numpy as np
 
-from . import budget
-from .kernels import lattice_constants
-from .particles import KIND_NAMES
-from .presets import describe
-from .scene import make_scene
+from ..case import budget
+from ..mps.kernels import lattice_constants
+from ..particles import KIND_NAMES
+from ..case.presets import describe
+from ..scene.build import make_scene
 
 
 def case_facts(case):

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from .particles import DUMMY, FLUID, PISTON, STATIC, WALL
+from ..particles import DUMMY, FLUID, PISTON, STATIC, WALL
 
 
 class LatticeScene:

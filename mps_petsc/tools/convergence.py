@@ -1,6 +1,6 @@
 """Grid convergence of the flume's bottom pressures and of the dam-break front (not a test).
 
-    python -m mps_petsc.convergence --out DIR [--flume-l0 0.2 0.1 0.05] [--cells 10 20 40] [--ranks 2]
+    python -m mps_petsc.tools.convergence --out DIR [--flume-l0 0.2 0.1 0.05] [--cells 10 20 40] [--ranks 2]
                                     [--no-flume] [--no-dam-break]
 
 Each spacing runs at the same Courant number (flume dt = l0 / 20 s/m, i.e. 0.01, 0.005, 0.0025 s; dam
@@ -75,7 +75,7 @@ def flume_values(results):
 
 
 def martin_moyce_values():
-    from .validation import load_martin_moyce
+    from ..post.validation import load_martin_moyce
     T, Z = load_martin_moyce(tradeoff.MARTIN_MOYCE)
     ref = {f"front Z at T = {Tq:g}": float(np.interp(Tq, T, Z)) for Tq in FRONT_T}
     ref["front speed dZ/dT"] = tradeoff.MM_SPEED
@@ -83,8 +83,8 @@ def martin_moyce_values():
 
 
 def dam_values(results):
-    from .io import read_probes
-    from .validation import front_errors, load_martin_moyce
+    from ..output.hdf5 import read_probes
+    from ..post.validation import front_errors, load_martin_moyce
     mm = load_martin_moyce(tradeoff.MARTIN_MOYCE)
     q = {f"front Z at T = {T:g}": [] for T in FRONT_T}
     q["front speed dZ/dT"] = []

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CASES = os.path.join(ROOT, "cases")
 MARTIN_MOYCE = os.path.join(ROOT, "tests", "data", "martin_moyce_1952.csv")
 A = 0.146          # dam-break column width (m), cases/dam_break.toml
@@ -145,8 +145,8 @@ def rows_of(sc, ranks):
 
 def expected_speed(case_path, l0):
     """The scene's speed scale at this spacing (the tank's depends on l0)."""
-    from .case import load_case
-    from .scene import make_scene
+    from ..case.schema import load_case
+    from ..scene.build import make_scene
     return make_scene(load_case(case_path, [f"particles.l0={l0!r}"])).expected_speed
 
 
@@ -158,7 +158,7 @@ def with_dt(row, case_path):
 
 def command(row, case_path, out):
     exe = os.path.join(os.path.dirname(sys.executable), "mps-flume")
-    cli = [exe] if os.path.exists(exe) else [sys.executable, "-m", "mps_petsc.cli"]
+    cli = [exe] if os.path.exists(exe) else [sys.executable, "-m", "mps_petsc.app.cli"]
     cmd = ["mpirun", "--oversubscribe", "-n", str(row["ranks"]), *cli, "run", case_path, "--out", out,
            "--overwrite", "--end-time", repr(row["end_time"]),
            "--set", f"particles.l0={row['l0']!r}", "--set", f"time.dt={row['dt']!r}",
@@ -229,13 +229,13 @@ def run_row(row, case_path, out, timeout):
 
 def measure(row, out, summary, case_path):
     """Each scenario's own errors (before the finest-run comparisons, which need every row)."""
-    from .io import read_probes
-    from .validation import front_errors, hydrostatic_error, load_martin_moyce
+    from ..output.hdf5 import read_probes
+    from ..post.validation import front_errors, hydrostatic_error, load_martin_moyce
     probes = os.path.join(out, "probes.h5")
     try:
         if row["scenario"] == "hydrostatic":
-            from .case import load_case
-            from .scene import make_scene
+            from ..case.schema import load_case
+            from ..scene.build import make_scene
             case = load_case(case_path, [f"particles.l0={row['l0']!r}"])
             h = make_scene(case).fluid_height
             rho_g_h = case["physics"]["rho"] * case["physics"]["g"] * h
@@ -276,7 +276,7 @@ def compare_to_finest(rows):
         for r in mine:
             if name == "dam_break" and ref.get("_front") and r.get("_front"):
                 if mm_T is None:
-                    from .validation import load_martin_moyce
+                    from ..post.validation import load_martin_moyce
                     T, _ = load_martin_moyce(MARTIN_MOYCE)
                     mm_T = T[T <= 3]
                 z = np.interp(mm_T, *r["_front"])
@@ -436,7 +436,7 @@ def write_markdown(rows, path, title="Speed against accuracy"):
 
 
 def write_pareto_png(rows, path):
-    from .report import _plt, _save
+    from ..post.report import _plt, _save
     plt = _plt()
     names = list(dict.fromkeys(r["scenario"] for r in rows))
     fig, axes = plt.subplots(1, max(len(names), 1), figsize=(5.5 * max(len(names), 1), 4.5), squeeze=False)
@@ -586,7 +586,7 @@ def parse(argv):
 
 
 def main(argv):
-    from .cli import error
+    from ..app.cli import error
     try:
         opts = parse(argv)
         scenarios = quick_plan() if opts["quick"] else full_plan()

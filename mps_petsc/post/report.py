@@ -94,7 +94,7 @@ def _load_json(path):
 # ---------------------------------------------------------------- reading one run
 def _read_run(run_dir):
     """Everything the report needs from a run folder; `missing` collects what was not there."""
-    from .io import read_probes
+    from ..output.hdf5 import read_probes
 
     run = {"dir": os.fspath(run_dir), "summary": {}, "flume": {}, "probes": None, "stab": {},
            "missing": []}

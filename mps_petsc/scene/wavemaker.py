@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .particles import PISTON
+from ..particles import PISTON
 
 
 class Piston:

@@ -97,7 +97,7 @@ def parse(argv):
             raise UsageError(f"{w}: unexpected argument (one case file per run)")
         k += 1
     if opts["preset"] is not None:
-        from .presets import names
+        from ..case.presets import names
         if opts["preset"] not in names():
             raise UsageError(f"--preset: must be one of {', '.join(names())}, got {opts['preset']!r}")
         opts["set"].append(f"case.preset={opts['preset']}")   # after the --set words: the flag wins
@@ -136,10 +136,10 @@ def error(msg, code=2):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["tradeoff"]:          # a sweep of runs: its own flags (see tradeoff.py)
-        from .tradeoff import main as tradeoff
+    if argv[:1] == ["tradeoff"]:          # a sweep of runs: its own flags (see tools/tradeoff.py)
+        from ..tools.tradeoff import main as tradeoff
         return tradeoff(argv[1:])
-    from .case import CaseError, load_case
+    from ..case.schema import CaseError, load_case
     try:
         opts = parse(argv)
         if opts["cmd"] == "report":
@@ -163,7 +163,7 @@ def main(argv=None):
 
 
 def report(opts):
-    from .report import write_report, write_sweep_report
+    from ..post.report import write_report, write_sweep_report
     run_dir = opts["case"]
     if not os.path.isdir(run_dir):
         raise UsageError(f"{run_dir}: not a folder")
@@ -177,7 +177,7 @@ def report(opts):
 
 
 def stabilize(opts):
-    from .stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
+    from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
     try:
         r = stabilize_csv(opts["case"], opts["out"], opts["half_width"] or AVERAGE_HALF_WIDTH,
                           opts["median_window"] or MEDIAN_WINDOW, opts["impulsive_window"] or 0.5,

@@ -1,0 +1,1 @@
+"""The mps-flume command: CLI, run, check."""

@@ -1,0 +1,1 @@
+"""The case file: TOML schema and validation, numerics presets, particle and memory budget."""

@@ -1,0 +1,1 @@
+"""Pressure probes and wave gauges."""

@@ -1,0 +1,1 @@
+"""MPS numerics: numba operators, neighbour search, reusable scratch arrays."""

@@ -1,0 +1,1 @@
+"""Files a run writes: probe series, particle snapshots (+XDMF), JSON, checkpoints."""

@@ -1,0 +1,1 @@
+"""MPI slab decomposition: slabs, migration, halos, balance."""

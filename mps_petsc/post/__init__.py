@@ -1,0 +1,1 @@
+"""Post-processing: stabilization, formulas, flume analysis, report, validation."""

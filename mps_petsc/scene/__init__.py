@@ -1,0 +1,1 @@
+"""Initial particle lattices (tank, dam break, flume) and wavemakers."""

@@ -1,0 +1,1 @@
+"""The MPS time loop: the Simulation object and its step."""

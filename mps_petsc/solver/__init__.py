@@ -1,0 +1,1 @@
+"""The pressure Poisson equation with PETSc: assembly, KSP, PETSc option checks."""

@@ -1,0 +1,1 @@
+"""Studies outside the run path: speed/accuracy tradeoff, convergence, benchmarks."""

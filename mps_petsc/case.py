@@ -152,10 +152,19 @@ SCHEMA = {
         "re_density":     Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
-        "gradient":       Key(str, "pmin", OneOf("pmin", "seed")),
+        "gradient":       Key(str, "pmin", OneOf("pmin", "seed", "cmps")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
         "dummy_pressure": Key(bool, False),
+        # free-surface rule: number density at surface_radius (l0; 0: re_density) under beta n0, and
+        # (count_ratio > 0) fewer neighbours than count_ratio times the lattice's at that radius
+        "surface_radius": Key(float, 0.0, Range(">= 0")),
+        "count_ratio":    Key(float, 0.0, Range("[0, 1)")),
+        # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)
+        "source":         Key(str, "density", OneOf("density", "mixed", "hs", "hs_ecs")),
+        "source_gamma":   Key(float, 0.01, Range("(0, 1]")),
+        # the density source's relaxation coefficient (MPS-Basic uses 0.2); 1: the seed's
+        "relaxation":     Key(float, 1.0, Range("(0, 1]")),
     },
     "collision": {
         "enabled":     Key(bool, True),
@@ -204,8 +213,10 @@ SCHEMA = {
     },
     "probes": {
         "front":    Key(bool, False),
+        # diameter > 0: a wall sensor reading the mean pressure of the wall particles over its face
         "pressure": Key(Tables({"name": Key(str, check=PROBE_NAME),
-                                "x": Key(float), "y": Key(float)}), []),
+                                "x": Key(float), "y": Key(float),
+                                "diameter": Key(float, 0.0, Range(">= 0"))}), []),
         "gauge":    Key(Tables({"name": Key(str, check=PROBE_NAME),
                                 "x": Key(float)}), []),
     },

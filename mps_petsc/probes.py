@@ -12,7 +12,7 @@ from mpi4py import MPI
 from numba import njit
 
 from .kernels import weight
-from .particles import FLUID, DUMMY
+from .particles import FLUID, DUMMY, WALL
 
 GAUGE_GAP = 1.5  # l0: a larger vertical gap ends the water column
 
@@ -36,6 +36,21 @@ def _pressure_sums(x, y, p, kind, n, px, py, re, out):
             if w > 0.0:
                 out[0, k] += w * p[i]
                 out[1, k] += w
+
+
+@njit(cache=True)
+def _sensor_sums(x, y, p, kind, n, px, py, half, vertical, reach, out):
+    """Sum and count of the wall particles' pressure over each sensor's face: within half[k] of the
+    sensor along its wall and within reach of it across (the wall layer sits l0/2 behind the face)."""
+    out[:] = 0.0
+    for i in range(n):
+        if kind[i] != WALL:
+            continue
+        for k in range(px.size):
+            along, across = (y[i] - py[k], x[i] - px[k]) if vertical[k] else (x[i] - px[k], y[i] - py[k])
+            if abs(along) <= half[k] and abs(across) <= reach:
+                out[0, k] += p[i]
+                out[1, k] += 1.0
 
 
 @njit(cache=True)
@@ -92,6 +107,11 @@ class Probes:
         self.bed = scene.bed_height(self.gx)
         self.still_water = scene.still_water
         self.front = bool(pr["front"])
+        # wall sensors: a face of the given diameter on the wall the point lies on
+        self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
+        x0, x1 = scene.box[0], scene.box[1]
+        self.half = np.array([max(0.5 * q.get("diameter", 0.0), 0.5 * self.l0) for q in pr["pressure"]])
+        self.vertical = np.array([min(abs(q["x"] - x0), abs(q["x"] - x1)) < 0.5 * self.l0 for q in pr["pressure"]])
 
     def sample(self, parts):
         """(pressure, eta, front) on rank 0, None elsewhere. Collective."""
@@ -99,6 +119,10 @@ class Probes:
         x, y, kind = parts.x[:n], parts.y[:n], parts.kind[:n]
         sums = np.zeros((2, self.px.size))
         _pressure_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.re, sums)
+        if self.sensor.any():
+            face = np.zeros((2, self.px.size))
+            _sensor_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.half, self.vertical, self.l0, face)
+            sums[:, self.sensor] = face[:, self.sensor]
         total = np.zeros_like(sums) if self.comm.Get_rank() == 0 else None
         self.comm.Reduce(sums, total, op=MPI.SUM, root=0)
 

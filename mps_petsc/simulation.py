@@ -15,7 +15,7 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import kernels
+from . import kernels, strategies
 from .budget import REBUILD_DISTANCE, halo_columns
 from .decomposition import Slabs, particle_work, slab_edges
 from .neighbors import NeighborSearch, neighbor_list
@@ -28,6 +28,14 @@ from .wavemaker import make_wavemaker
 
 DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
+
+
+def lattice_count(re_over_l0):
+    """Neighbours of an interior lattice point within re."""
+    m = int(np.ceil(re_over_l0)) + 1
+    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1))
+    r = np.hypot(i, j)
+    return int(np.sum((r > 0) & (r <= re_over_l0 * (1 + 1e-12))))
 
 
 class RunError(RuntimeError):
@@ -76,6 +84,9 @@ class Simulation:
         self.nu = ph["nu"] if ph["viscosity"] else 0.0
         self.g = ph["g"]
         self.beta = m["beta"]
+        self.re_s = (m["surface_radius"] or m["re_density"]) * l0
+        self.n0_s, _ = kernels.lattice_constants(self.re_s / l0, l0)
+        self.count_min = m["count_ratio"] * lattice_count(self.re_s / l0)
 
         counts, ppe_rows = scene.column_counts()
         self.n_global = int(counts.sum())
@@ -226,9 +237,19 @@ class Simulation:
                 sl.refresh(P, ("p",))
         with self.phase("other"):
             gx, gy = np.empty(n), np.empty(n)
-            kernels.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
-                                      self.case["mps"]["gradient"] == "pmin",
-                                      self.case["mps"]["dummy_pressure"], gx, gy, self.w_pair)
+            grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
+            if grad == "cmps":
+                phat = np.empty(P.size)
+                strategies.local_min_pressure(P.p, P.kind, n, ptr, idx, self.w_pair, dum, phat)
+        if grad == "cmps":
+            with self.phase("halo"):
+                sl.refresh(P, ("phat",), extra={"phat": phat})
+        with self.phase("other"):
+            if grad == "cmps":
+                strategies.cmps_gradient(P.x, P.y, P.p, phat, P.kind, n, ptr, idx, self.n0, dum, gx, gy, self.w_pair)
+            else:
+                kernels.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
+                                          grad == "pmin", dum, gx, gy, self.w_pair)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
@@ -304,7 +325,15 @@ class Simulation:
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
         kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
         solved = np.zeros(P.size, np.int8)
-        kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        m = self.case["mps"]
+        if self.re_s == self.re_n and m["count_ratio"] == 0:
+            kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        else:
+            ns = self.scratch.get("n_surface", n, np.float64)
+            cnt = self.scratch.get("count_surface", n, np.int64)
+            strategies.surface_density(P.x, P.y, P.kind, n, ptr, idx, self.re_s, ns, cnt)
+            strategies.unknowns_two_criteria(P.kind, ns, cnt, wet, self.beta * self.n0_s,
+                                             self.count_min if m["count_ratio"] > 0 else np.inf, n, solved)
         return solved
 
     def pressure_system(self, P, ptr, idx, solved):
@@ -314,7 +343,18 @@ class Simulation:
                           self.lap_coef * self.n0_l, *self.row_range, self.scratch,
                           self.w_pair if self.re_l == self.re_n else None)
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
-        kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0, self.rho / self.dt**2, P.p, rhs, guess)
+        src = self.case["mps"]["source"]
+        if src == "density":
+            kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
+                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess)
+        elif src == "mixed":
+            div = self.scratch.get("div", self.rows.size, np.float64)
+            strategies.divergence(P.x, P.y, P.u, P.v, P.kind, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
+            strategies.mixed_source(self.rows, P.kind, solved, P.n, self.n0, div, self.rho, self.dt,
+                                    self.case["mps"]["source_gamma"], P.p, rhs, guess)
+        else:
+            strategies.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
+                                 self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def _check(self, P, stage, t, step):

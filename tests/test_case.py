@@ -82,7 +82,7 @@ def test_hydrostatic_case_loads():
     assert case["collision"]["enabled"] is True
     assert (case["time"]["dt"], case["time"]["end"]) == (0.002, 2.0)
     assert case["output"]["interval"] == 0.1
-    assert case["probes"]["pressure"] == [{"name": "bottom", "x": 0.5, "y": 0.0}]
+    assert case["probes"]["pressure"] == [{"name": "bottom", "x": 0.5, "y": 0.0, "diameter": 0.0}]
     assert case["probes"]["gauge"] == [{"name": "centre", "x": 0.5}]
     assert domain_box(case) == (0.0, 1.0, 0.0, 0.6)
 
@@ -110,7 +110,9 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["particles"]["wall_layers"] == 1
     assert case["physics"] == {"rho": 1000.0, "g": 9.81, "viscosity": True, "nu": 1e-6}
     assert case["mps"] == {"re_density": 4.0, "re_laplacian": 4.0, "beta": 0.97,
-                           "gradient": "pmin", "clamp_negative": True, "dummy_pressure": False}
+                           "gradient": "pmin", "clamp_negative": True, "dummy_pressure": False,
+                           "surface_radius": 0.0, "count_ratio": 0.0, "source": "density", "source_gamma": 0.01,
+                           "relaxation": 1.0}
     assert case["collision"] == {"enabled": True, "distance": 0.5, "wall_distance": 0.8,
                                  "restitution": 0.2}
     assert case["time"]["courant_max"] == 0.2

@@ -29,6 +29,14 @@ def lattice_constants(re_over_l0, l0=1.0):
     return float(w.sum()), float((w * r * r).sum() / w.sum())
 
 
+def lattice_count(re_over_l0):
+    """Neighbours of an interior point of the square lattice within re (units of l0)."""
+    m = int(np.ceil(re_over_l0)) + 1
+    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1))
+    r = np.hypot(i, j)
+    return int(np.sum((r > 0) & (r <= re_over_l0 * (1 + 1e-12))))
+
+
 @njit(cache=True, inline="always")
 def _dist(x, y, i, j):
     dx = x[j] - x[i]

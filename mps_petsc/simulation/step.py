@@ -16,13 +16,16 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from ..mps import kernels
+from ..mps.source import hs, mixed
+from ..mps.surface import count as surface_count
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..parallel.slabs import Slabs, particle_work, slab_edges
 from ..mps.neighbors import NeighborSearch, neighbor_list
 from ..particles import DUMMY, FLUID, KIND_NAMES, Particles
 from ..solver.ppe import PressureSolver, SolveFailed, assemble
 from ..mps.scratch import Scratch
-from ..measure.probes import Probes
+from ..measure.probes import Probes, _gauge_strips, _pressure_sums
+from ..measure.sensors import sensor_sums
 from ..scene.build import make_scene
 from ..scene.wavemaker import make_wavemaker
 
@@ -76,6 +79,9 @@ class Simulation:
         self.nu = ph["nu"] if ph["viscosity"] else 0.0
         self.g = ph["g"]
         self.beta = m["beta"]
+        self.re_s = (m["surface_radius"] or m["re_density"]) * l0
+        self.n0_s, _ = kernels.lattice_constants(self.re_s / l0, l0)
+        self.count_min = m["count_ratio"] * kernels.lattice_count(self.re_s / l0)
 
         counts, ppe_rows = scene.column_counts()
         self.n_global = int(counts.sum())
@@ -226,9 +232,9 @@ class Simulation:
                 sl.refresh(P, ("p",))
         with self.phase("other"):
             gx, gy = np.empty(n), np.empty(n)
+            grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
             kernels.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
-                                      self.case["mps"]["gradient"] == "pmin",
-                                      self.case["mps"]["dummy_pressure"], gx, gy, self.w_pair)
+                                      grad == "pmin", dum, gx, gy, self.w_pair)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
@@ -304,7 +310,15 @@ class Simulation:
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
         kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
         solved = np.zeros(P.size, np.int8)
-        kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        m = self.case["mps"]
+        if self.re_s == self.re_n and m["count_ratio"] == 0:
+            kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        else:
+            ns = self.scratch.get("n_surface", n, np.float64)
+            cnt = self.scratch.get("count_surface", n, np.int64)
+            surface_count.surface_density(P.x, P.y, P.kind, n, ptr, idx, self.re_s, ns, cnt)
+            surface_count.unknowns_two_criteria(P.kind, ns, cnt, wet, self.beta * self.n0_s,
+                                             self.count_min if m["count_ratio"] > 0 else np.inf, n, solved)
         return solved
 
     def pressure_system(self, P, ptr, idx, solved):
@@ -314,7 +328,18 @@ class Simulation:
                           self.lap_coef * self.n0_l, *self.row_range, self.scratch,
                           self.w_pair if self.re_l == self.re_n else None)
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
-        kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0, self.rho / self.dt**2, P.p, rhs, guess)
+        src = self.case["mps"]["source"]
+        if src == "density":
+            kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
+                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess)
+        elif src == "mixed":
+            div = self.scratch.get("div", self.rows.size, np.float64)
+            mixed.divergence(P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
+            mixed.mixed_source(self.rows, P.kind, solved, P.n, self.n0, div, self.rho, self.dt,
+                                    self.case["mps"]["source_gamma"], P.p, rhs, guess)
+        else:
+            hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
+                                 self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def _check(self, P, stage, t, step):
@@ -429,7 +454,15 @@ def warm_up():
     kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
+    rows_div = np.empty(n)
+    mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
+    mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n))
+    hs.hs_source(x, y, u, v, kind, rows, solved, ptr, idx, 0.21, nd, 1.0, 1000.0, 1e-3, True, p, np.empty(n), np.empty(n))
+    cnt = np.zeros(n, np.int64)
+    surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
+    surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 1.0, 10.0, n, solved)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
-    from ..measure.probes import _gauge_strips, _pressure_sums
+    sensor_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), np.array([0.1]), np.array([True]), 0.1,
+                np.zeros((2, 1)))
     _pressure_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), 0.21, np.zeros((2, 1)))
     _gauge_strips(x, y, kind, n, np.array([0.5]), 0.1)

@@ -1,0 +1,1 @@
+"""PPE source terms: the right-hand side of -lap p."""

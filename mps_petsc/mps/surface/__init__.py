@@ -1,0 +1,1 @@
+"""Free-surface rules: which fluid particles get the Dirichlet row p = 0."""

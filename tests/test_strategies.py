@@ -1,0 +1,171 @@
+"""The PPE's source terms, the free-surface rules and the wall sensor on fields whose answer is known."""
+import numpy as np
+import pytest
+
+from mps_petsc.measure.sensors import sensor_sums
+from mps_petsc.mps import kernels
+from mps_petsc.mps.neighbors import neighbor_list
+from mps_petsc.mps.source import hs, mixed
+from mps_petsc.mps.surface import count as surface_count
+from mps_petsc.particles import FLUID, WALL
+
+L0 = 0.02
+
+
+def lattice(nx=15, ny=15, jitter=0.0, seed=0):
+    ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    x, y = (ix.ravel() + 0.5) * L0, (iy.ravel() + 0.5) * L0
+    if jitter:
+        rng = np.random.default_rng(seed)
+        x, y = x + rng.uniform(-jitter, jitter, x.size) * L0, y + rng.uniform(-jitter, jitter, y.size) * L0
+    return x, y
+
+
+def inner(x, y, re):
+    lo, hi = x.min() + re + 1e-9, x.max() - re - 1e-9
+    return np.flatnonzero((x > lo) & (x < hi) & (y > lo) & (y < hi))
+
+
+@pytest.mark.parametrize("re_l0", [2.1, 4.0])
+def test_divergence_of_linear_field_is_exact_and_of_uniform_flow_zero(re_l0):
+    x, y = lattice()
+    re = re_l0 * L0
+    n0, _ = kernels.lattice_constants(re_l0, L0)
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    rows = np.arange(x.size)
+    div = np.empty(x.size)
+    a, b = 0.7, -1.9          # u = (a x + 0.3 y, -0.4 x + b y): div u = a + b
+    mixed.divergence(x, y, a * x + 0.3 * y, -0.4 * x + b * y, x.size, ptr, idx, re, n0, rows, div)
+    k = inner(x, y, re)
+    np.testing.assert_allclose(div[k], a + b, rtol=1e-10)
+    mixed.divergence(x, y, np.full(x.size, 2.0), np.full(x.size, -1.0), x.size, ptr, idx, re, n0, rows, div)
+    np.testing.assert_allclose(div, 0.0, atol=1e-9)
+
+
+def test_mixed_source_compression_gives_pressure_and_rest_none():
+    x, y = lattice()
+    re = 2.1 * L0
+    n0, _ = kernels.lattice_constants(2.1, L0)
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
+    div = np.empty(x.size)
+    rho, dt = 1000.0, 1e-3
+    rhs, guess = np.empty(x.size), np.empty(x.size)
+    # a uniform squeeze u = -c r at the lattice's own density: -lap p = (rho/dt) 2c, no density part
+    c = 0.5
+    mixed.divergence(x, y, -c * x, -c * y, x.size, ptr, idx, re, n0, rows, div)
+    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess)
+    k = inner(x, y, re)
+    np.testing.assert_allclose(rhs[k], rho / dt * 2 * c, rtol=1e-10)
+    # a Dirichlet row has no source whatever the flow
+    solved[k[0]] = 0
+    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess)
+    assert rhs[k[0]] == 0.0
+
+
+@pytest.mark.parametrize("re_l0", [2.1, 3.1])
+def test_hs_source_is_the_rate_of_change_of_number_density(re_l0):
+    """Khayyer & Gotoh's Dn/Dt is the exact time derivative of n: move the particles along a
+    random velocity field by +-h and difference the number density."""
+    x, y = lattice(jitter=0.2)
+    rng = np.random.default_rng(1)
+    u, v = rng.normal(size=x.size), rng.normal(size=x.size)
+    re = re_l0 * L0
+    n0, _ = kernels.lattice_constants(re_l0, L0)
+    ptr, idx = neighbor_list(x, y, x.size, re * 1.2)
+    rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
+    rho, dt = 1000.0, 1e-3
+    rhs, guess = np.empty(x.size), np.empty(x.size)
+    hs.hs_source(x, y, u, v, kind, rows, solved, ptr, idx, re, np.full(x.size, n0), n0, rho, dt, False,
+                 np.zeros(x.size), rhs, guess)
+    dndt = rhs * n0 * dt / rho
+
+    def density(s):
+        n, wet = np.empty(x.size), np.empty(x.size, np.int8)
+        kernels.number_density(x + s * u, y + s * v, kind, x.size, ptr, idx, re, n, wet, np.empty(idx.size))
+        return n
+
+    h = 1e-7
+    numeric = (density(h) - density(-h)) / (2 * h)
+    k = inner(x, y, re)
+    # pairs crossing re in +-h would break the difference; none do at this h
+    np.testing.assert_allclose(dndt[k], numeric[k], rtol=1e-4, atol=1e-3 * np.abs(numeric[k]).max())
+
+
+def test_ecs_adds_source_only_where_the_error_grows():
+    """ECS (Khayyer & Gotoh 2011) on particles approaching each other (Dn/Dt > 0): a compressed
+    particle (n > n0, the error growing) gets more source than HS alone; an expanded one (moving
+    back towards n0) gets none extra."""
+    x, y = lattice()
+    re = 2.1 * L0
+    n0, _ = kernels.lattice_constants(2.1, L0)
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
+    k = inner(x, y, re)
+
+    def source(e, ecs):
+        rhs, guess = np.empty(x.size), np.empty(x.size)
+        hs.hs_source(x, y, -0.1 * x, -0.1 * y, kind, rows, solved, ptr, idx, re, np.full(x.size, n0 * (1 + e)),
+                     n0, 1000.0, 1e-3, ecs, np.zeros(x.size), rhs, guess)
+        return rhs[k]
+
+    plain = source(0.0, False)
+    assert np.all(plain > 0)
+    np.testing.assert_allclose(source(0.02, True), plain * (1 + 2 * 0.02), rtol=1e-12)
+    np.testing.assert_allclose(source(-0.02, True), plain, rtol=1e-12)
+
+
+def settled_column(cols=12, rows=10):
+    """Water `rows` deep on a wall layer and two dummy layers (a lattice at rest)."""
+    ix, iy = np.meshgrid(np.arange(cols), np.arange(-3, rows), indexing="ij")
+    x, y = ((ix + 0.5) * L0).ravel(), ((iy + 0.5) * L0).ravel()
+    kind = np.where(iy.ravel() >= 0, FLUID, np.where(iy.ravel() == -1, WALL, 2)).astype(np.int8)
+    return x, y, kind
+
+
+def surface_rows(rule):
+    x, y, kind = settled_column()
+    ptr, idx = neighbor_list(x, y, x.size, 4.0 * L0)
+    n = x.size
+    nd, wet, solved = np.empty(n), np.empty(n, np.int8), np.zeros(n, np.int8)
+    if rule == "density 4 l0":
+        n0, _ = kernels.lattice_constants(4.0, L0)
+        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+        kernels.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
+    else:
+        n0, _ = kernels.lattice_constants(2.1, L0)
+        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+        cnt = np.empty(n, np.int64)
+        surface_count.surface_density(x, y, kind, n, ptr, idx, 2.1 * L0, nd, cnt)
+        surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 0.97 * n0, 0.85 * kernels.lattice_count(2.1),
+                                            n, solved)
+    # rows of p = 0 fluid in the middle column (away from the open sides)
+    mid = (np.abs(x - 6.5 * L0) < 1e-9) & (kind == FLUID)
+    return int(np.sum(solved[mid] == 0)), y[mid][solved[mid] == 0]
+
+
+def test_settled_water_has_one_dirichlet_row_with_the_count_rule():
+    count, ys = surface_rows("count 2.1 l0")
+    assert count == 1 and ys[0] == pytest.approx(9.5 * L0)
+    # the seed's rule at 4 l0 puts three rows at p = 0 (what this strategy is for)
+    assert surface_rows("density 4 l0")[0] == 3
+
+
+def test_lattice_count_matches_the_lattice():
+    assert kernels.lattice_count(2.1) == 12 and kernels.lattice_count(4.0) == 48
+
+
+def test_sensor_reads_wall_particles_over_its_face_only():
+    """Wall particles at x = 1 + l0/2 behind a face at x = 1 with p = 1000 + 100 y; fluid in front at
+    another pressure: a sensor of diameter d at height h reads the mean over the face's band."""
+    ys = (np.arange(50) + 0.5) * L0
+    x = np.concatenate([np.full(50, 1.0 + 0.5 * L0), np.full(50, 1.0 - 0.5 * L0), np.full(50, 1.0 + 1.5 * L0)])
+    y = np.concatenate([ys, ys, ys])
+    kind = np.concatenate([np.full(50, WALL), np.full(50, FLUID), np.full(50, WALL)]).astype(np.int8)
+    p = np.where(kind == FLUID, 9e9, 1000.0 + 100.0 * y)
+    out = np.zeros((2, 2))
+    h, d = np.array([0.3, 0.5]), np.array([0.09, 0.2])
+    sensor_sums(x, y, p, kind, x.size, np.array([1.0, 1.0]), h, 0.5 * d, np.array([True, True]), L0, out)
+    mean = out[0] / out[1]
+    np.testing.assert_allclose(mean, 1000.0 + 100.0 * h, rtol=1e-12)   # linear field: the band's mean
+    np.testing.assert_array_equal(out[1], [4, 10])   # particles whose centre is within d/2 of h

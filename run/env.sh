@@ -1,4 +1,6 @@
-# Sourced by every run/ script: where PETSc is, OpenMPI as root, and the venv.
+# Sourced by every run/ script: where PETSc is, OpenMPI as root, the numba cache and the venv.
+# The venv itself needs none of it: run/setup writes a .pth that finds Debian's petsc4py without
+# PETSC_DIR, so .venv/bin/mps-flume also works in a plain shell (PETSC_DIR is for run/setup).
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export PETSC_DIR="${PETSC_DIR:-/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real}"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1

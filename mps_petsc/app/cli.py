@@ -1,29 +1,64 @@
-"""mps-flume: run, check, report, stabilize.
+"""mps-flume: run, check, report, stabilize, tradeoff (argparse subcommands).
 
     mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [--preset P]
-                  [--checkpoint-wall S] [--restart] [PETSc flags]
-    mps-flume check CASE [--set ...] [--preset fast|balanced|accurate]
+                  [--checkpoint-wall S] [--restart] [--progress-every S] [PETSc flags]
+    mps-flume check CASE [--set ...] [--preset none|fast|balanced|accurate]
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
-    mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios ...] [--resume | --overwrite]
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
+    mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios ...] [--resume | --overwrite]
+    mps-flume --version;  mps-flume COMMAND --help
 
 A run writes DIR/checkpoint.h5 at its end, every output.checkpoint_interval simulated seconds,
 every --checkpoint-wall S seconds of wall-clock time, and on SIGTERM/SIGINT (then exits 143/130).
 --restart continues the run in DIR from it: the same command line (CASE and its --set options),
-plus --restart and, to go on past the old end, a later --end-time.
+plus --restart and, to go on past the old end, a later --end-time. Its progress goes to stderr:
+a bar on a terminal, one line every --progress-every S seconds in a batch log (0: none).
 
 Words that start with a single dash (-ksp_type cg, -pc_type gamg, -log_view) go to PETSc
-untouched; bad input gives one line `error: ...` and exit 2, a run that goes wrong exit 3.
+untouched (split_petsc, before argparse sees the rest; -h stays ours). Bad input gives one line
+`error: ...` on rank 0 and exit 2 (Parser.error raises UsageError; main prints it), a run that goes
+wrong exit 3. `tradeoff` parses its own flags (tools/tradeoff.py): main hands it the rest as it is.
 """
+import argparse
+import importlib.metadata
+import math
 import os
+import re
 import sys
+import tomllib
 
-USAGE = __doc__.split("\n\n")[1]
+from ..case.presets import names as preset_names
+from ..case.schema import CaseError, load_case
+from ..post.report import write_report, write_sweep_report
+from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
+from ..tools import tradeoff
+from .check import check_report
+from .errors import UsageError, error, is_rank0
+from .run import run
+
+PYPROJECT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                         "pyproject.toml")
+HELP = ("-h", "--help")
+# our flags that take a value: `--flag value` is read as `--flag=value`, so that a value may start with
+# a dash (--end-time -1 is refused as not > 0, not taken for a flag)
+VALUE_FLAGS = ("--out", "--end-time", "--set", "--preset", "--checkpoint-wall", "--progress-every",
+               "--half-width", "--median-window", "--impulsive-window", "--threshold")
+PETSC_HELP = """PETSc flags: words with a single dash and their values go to PETSc untouched, e.g.
+  -ksp_type cg -pc_type gamg -ksp_rtol 1e-6 -ksp_monitor -log_view :log.txt
+(checked before anything is written: a misspelt or unknown PETSc option is refused)."""
 
 
-class UsageError(Exception):
-    pass
+def version():
+    """The installed package's version; from pyproject.toml when run from a source tree not installed."""
+    try:
+        return importlib.metadata.version("mps_petsc")
+    except importlib.metadata.PackageNotFoundError:
+        try:
+            with open(PYPROJECT, "rb") as f:
+                return tomllib.load(f)["project"]["version"]
+        except (OSError, KeyError, tomllib.TOMLDecodeError):
+            return "unknown"
 
 
 def split_petsc(argv):
@@ -32,7 +67,7 @@ def split_petsc(argv):
     k = 0
     while k < len(argv):
         w = argv[k]
-        if w.startswith("-") and not w.startswith("--") and len(w) > 1 and not _number(w):
+        if w.startswith("-") and not w.startswith("--") and len(w) > 1 and not _number(w) and w != "-h":
             petsc.append(w)
             if k + 1 < len(argv) and (not argv[k + 1].startswith("-") or _number(argv[k + 1])):
                 petsc.append(argv[k + 1])
@@ -51,119 +86,175 @@ def _number(w):
         return False
 
 
-def parse(argv):
-    ours, petsc = split_petsc(argv)
-    if not ours or ours[0] in ("-h", "--help", "help"):
-        raise UsageError(USAGE)
-    cmd, rest = ours[0], ours[1:]
-    if cmd not in ("run", "check", "report", "stabilize"):
-        raise UsageError(f"unknown command {cmd!r}\n{USAGE}")
-    opts = {"cmd": cmd, "case": None, "out": None, "overwrite": False, "end_time": None, "set": [],
-            "petsc": petsc, "half_width": None, "median_window": None, "impulsive_window": None,
-            "threshold": None, "restart": False, "checkpoint_wall": None, "preset": None}
-    flags_with_value = {"--out": "out", "--end-time": "end_time", "--set": "set", "--checkpoint-wall": "checkpoint_wall",
-                        "--preset": "preset"}
-    if cmd == "stabilize":
-        flags_with_value = {"--out": "out", "--half-width": "half_width", "--median-window": "median_window",
-                            "--impulsive-window": "impulsive_window", "--threshold": "threshold"}
-    elif cmd == "report":
-        flags_with_value = {"--out": "out"}
-    k = 0
-    while k < len(rest):
-        w = rest[k]
-        key, _, inline = w.partition("=") if w.startswith("--") else (w, "", "")
-        if key in flags_with_value:
-            if inline:
-                value = inline
-            elif k + 1 < len(rest):
-                value = rest[k + 1]
-                k += 1
-            else:
-                raise UsageError(f"{key}: needs a value")
-            name = flags_with_value[key]
-            if name == "set":
-                opts["set"].append(value)
-            else:
-                opts[name] = value
-        elif w == "--overwrite":
-            opts["overwrite"] = True
-        elif w == "--restart" and cmd == "run":
-            opts["restart"] = True
-        elif w.startswith("--"):
-            raise UsageError(f"{w}: unknown flag")
-        elif opts["case"] is None:
-            opts["case"] = w
+def _join_values(words):
+    out, k = [], 0
+    while k < len(words):
+        if words[k] in VALUE_FLAGS and k + 1 < len(words):
+            out.append(f"{words[k]}={words[k + 1]}")
+            k += 2
         else:
-            raise UsageError(f"{w}: unexpected argument (one case file per run)")
-        k += 1
+            out.append(words[k])
+            k += 1
+    return out
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with our errors: one line naming the flag, raised as UsageError; help on rank 0 only.
+    needs: what to say when a required argument (by its metavar or flag) is missing."""
+
+    def __init__(self, *args, needs=None, **kw):
+        super().__init__(*args, **kw)
+        self.needs = needs or {}
+
+    def error(self, message):
+        m = re.fullmatch(r"argument \S+: invalid choice: '(.*?)' \(choose from (.*)\)", message)
+        if m:
+            raise UsageError(f"unknown command {m[1]!r} (one of {m[2].replace(chr(39), '')})")
+        m = re.fullmatch(r"the following arguments are required: (.*)", message)
+        if m:
+            missing = m[1].split(", ")
+            raise UsageError(self.needs.get(missing[0], f"{missing[0]} is needed"))
+        message = re.sub(r"^argument (\S+): ", r"\1: ", message).replace("expected one argument", "needs a value")
+        raise UsageError(message)
+
+    def print_help(self, file=None):
+        if is_rank0():
+            super().print_help(file)
+
+
+def _number_type(zero_ok=False):
+    def parse_number(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (math.isfinite(v) and (v >= 0 if zero_ok else v > 0)):
+            raise argparse.ArgumentTypeError(f"must be {'>=' if zero_ok else '>'} 0 and finite, got {v}")
+        return v
+    return parse_number
+
+
+def _preset(text):
+    if text not in preset_names():
+        raise argparse.ArgumentTypeError(f"must be one of {', '.join(preset_names())}, got {text!r}")
+    return text
+
+
+def _case_flags(p):
+    p.add_argument("--set", action="append", default=[], metavar="SEC.KEY=VALUE",
+                   help="override one key of the case file (repeatable; TOML value, e.g. particles.l0=0.01)")
+    p.add_argument("--preset", type=_preset, metavar="|".join(preset_names()),
+                   help="a speed/accuracy preset (`mps-flume check` shows what it sets); wins over --set")
+
+
+def build_parser():
+    raw = argparse.RawDescriptionHelpFormatter
+    top = Parser(prog="mps-flume", allow_abbrev=False, formatter_class=raw,
+                 description="2D MPS particle solver (PETSc pressure solve, MPI slabs) for tsunami "
+                             "pressure on walls.", epilog=PETSC_HELP)
+    top.add_argument("--version", action="store_true", help="print the version and exit")
+    sub = top.add_subparsers(dest="cmd", metavar="COMMAND", parser_class=Parser)
+
+    def command(name, text, **kw):
+        return sub.add_parser(name, help=text, description=text, allow_abbrev=False, formatter_class=raw, **kw)
+
+    p = command("run", "run a case; results (probes.h5, particles.h5/.xdmf, summary.json) in --out",
+                epilog=PETSC_HELP, needs={"CASE": "a case file is needed", "--out": "--out is needed for run"})
+    p.add_argument("case", metavar="CASE", help="the case file (TOML), e.g. cases/dam_break.toml")
+    p.add_argument("--out", metavar="DIR", required=True, help="the output folder (new, or empty)")
+    p.add_argument("--overwrite", action="store_true", help="replace the results already in --out")
+    p.add_argument("--end-time", type=_number_type(), metavar="T", help="simulated end time (s), instead of time.end")
+    _case_flags(p)
+    p.add_argument("--checkpoint-wall", type=_number_type(), metavar="S",
+                   help="also write DIR/checkpoint.h5 every S seconds of wall-clock time")
+    p.add_argument("--restart", action="store_true",
+                   help="continue the run in --out from its checkpoint (same CASE and --set; a later --end-time)")
+    p.add_argument("--progress-every", type=_number_type(zero_ok=True), default=30.0, metavar="S",
+                   help="off a terminal, one progress line (t, step, dt, KSP iterations, ETA) on stderr "
+                        "every S seconds of wall time (default 30; 0: no progress, also no terminal bar)")
+    p = command("check", "what a case builds and costs (particles, constants, steps, memory), without running it",
+                needs={"CASE": "a case file is needed"})
+    p.add_argument("case", metavar="CASE", help="the case file (TOML)")
+    _case_flags(p)
+    p = command("report", "figures and report.md of a run folder (of a folder of runs: the sweep report)",
+                needs={"DIR": "a run folder is needed"})
+    p.add_argument("case", metavar="DIR", help="a run's --out folder, or a folder of them")
+    p.add_argument("--out", metavar="DIR", help="where the report goes (default DIR/report)")
+    p = command("stabilize", "the seed paper's stabilization of a pressure record: impulsive, standing, "
+                             "design pressure",
+                needs={"RECORD.csv": "a record (CSV) is needed", "--out": "--out is needed for stabilize"})
+    p.add_argument("case", metavar="RECORD.csv", help="a record: CSV with columns time,pressure")
+    p.add_argument("--out", metavar="OUT.csv", required=True, help="the stabilized record")
+    p.add_argument("--half-width", type=_number_type(), default=AVERAGE_HALF_WIDTH, metavar="S",
+                   help="stage 1: half width of the moving average (s; default %(default)g)")
+    p.add_argument("--median-window", type=_number_type(), default=MEDIAN_WINDOW, metavar="S",
+                   help="stage 2: full width of the moving median (s; default %(default)g)")
+    p.add_argument("--impulsive-window", type=_number_type(), default=0.5, metavar="S",
+                   help="the impulsive peak is looked for this long after the impact (s; default %(default)g)")
+    p.add_argument("--threshold", type=_number_type(), metavar="PA",
+                   help="impact threshold (Pa; default 5%% of the median's rise, at least 1 Pa)")
+    tradeoff_usage, tradeoff_about = tradeoff.__doc__.split("\n\n", 2)[1:]
+    command("tradeoff", "what each cost-saving setting does to the answer (a sweep of runs)",
+            usage=tradeoff_usage.strip(), epilog=tradeoff_about)
+    return top
+
+
+PARSER = build_parser()
+
+
+def parse(argv):
+    """Our options as a dict (cmd, case, out, ..., petsc: the PETSc words); UsageError if bad."""
+    ours, petsc = split_petsc(list(argv))
+    if ours[:1] == ["help"]:
+        ours[0] = "--help"
+    ns, extra = PARSER.parse_known_args(_join_values(ours))
+    opts = {"case": None, "out": None, "overwrite": False, "end_time": None, "set": [], "preset": None,
+            "restart": False, "checkpoint_wall": None, "progress_every": 30.0, **vars(ns), "petsc": petsc}
+    if ns.version:
+        return {**opts, "cmd": "version"}
+    if extra:
+        w = extra[0]
+        raise UsageError(f"{w.partition('=')[0]}: unknown flag" if w.startswith("-")
+                         else f"{w}: unexpected argument (one case file per run)")
+    if ns.cmd is None:
+        raise UsageError(PARSER.format_help())
     if opts["preset"] is not None:
-        from ..case.presets import names
-        if opts["preset"] not in names():
-            raise UsageError(f"--preset: must be one of {', '.join(names())}, got {opts['preset']!r}")
         opts["set"].append(f"case.preset={opts['preset']}")   # after the --set words: the flag wins
-    if opts["case"] is None:
-        raise UsageError({"report": "a run folder is needed", "stabilize": "a record (CSV) is needed"}.get(
-            cmd, "a case file is needed"))
-    if cmd in ("run", "stabilize") and opts["out"] is None:
-        raise UsageError(f"--out is needed for {cmd}")
+    if ns.cmd in ("run", "stabilize") and not opts["out"]:      # --out= (empty)
+        raise UsageError(f"--out is needed for {ns.cmd}")
     if opts["restart"] and opts["overwrite"]:
         raise UsageError("--restart: continues the run in --out, which --overwrite would delete")
-    for key in ("half_width", "median_window", "impulsive_window", "threshold", "checkpoint_wall", "end_time"):
-        if opts[key] is not None:
-            flag = "--" + key.replace("_", "-")
-            try:
-                opts[key] = float(opts[key])
-            except ValueError:
-                raise UsageError(f"{flag}: expected a number, got {opts[key]!r}") from None
-            if not (0 < opts[key] < float("inf")):
-                raise UsageError(f"{flag}: must be > 0 and finite, got {opts[key]}")
     return opts
 
 
-def is_rank0():
-    """Without starting MPI: mpirun tells each process its rank in the environment."""
-    for var in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK", "SLURM_PROCID"):
-        if var in os.environ:
-            return os.environ[var] == "0"
-    return True
-
-
-def error(msg, code=2):
-    if is_rank0():
-        print(msg if msg.startswith("usage") or "\n" in msg else f"error: {msg}", file=sys.stderr)
-    return code
-
-
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["tradeoff"]:          # a sweep of runs: its own flags (see tools/tradeoff.py)
-        from ..tools.tradeoff import main as tradeoff
-        return tradeoff(argv[1:])
-    from ..case.schema import CaseError, load_case
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    if argv[:1] == ["tradeoff"] and not set(HELP) & set(argv[1:]):
+        return tradeoff.main(argv[1:])          # a sweep of runs: its own flags (tools/tradeoff.py)
     try:
         opts = parse(argv)
+        if opts["cmd"] == "version":
+            if is_rank0():
+                print(f"mps-flume {version()}")
+            return 0
         if opts["cmd"] == "report":
             return report(opts)
         if opts["cmd"] == "stabilize":
             return stabilize(opts)
         case = load_case(opts["case"], opts["set"])
+        if opts["cmd"] == "check":
+            text = check_report(case, opts["case"])
+            if is_rank0():
+                print(text)
+            return 0
     except (UsageError, CaseError) as e:
         return error(str(e))
-    if opts["cmd"] == "check":
-        from .check import check_report
-        try:
-            text = check_report(case, opts["case"])
-        except CaseError as e:
-            return error(str(e))
-        if is_rank0():
-            print(text)
-        return 0
-    from .run import run
+    except SystemExit as e:                    # --help: printed, exit 0
+        return e.code
     return run(case, opts)
 
 
 def report(opts):
-    from ..post.report import write_report, write_sweep_report
     run_dir = opts["case"]
     if not os.path.isdir(run_dir):
         raise UsageError(f"{run_dir}: not a folder")
@@ -177,11 +268,9 @@ def report(opts):
 
 
 def stabilize(opts):
-    from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
     try:
-        r = stabilize_csv(opts["case"], opts["out"], opts["half_width"] or AVERAGE_HALF_WIDTH,
-                          opts["median_window"] or MEDIAN_WINDOW, opts["impulsive_window"] or 0.5,
-                          opts["threshold"])
+        r = stabilize_csv(opts["case"], opts["out"], opts["half_width"], opts["median_window"],
+                          opts["impulsive_window"], opts["threshold"])
     except StabilizeError as e:
         return error(str(e))
 

@@ -96,7 +96,8 @@ def test_dam_break_case_loads():
     assert (case["time"]["dt"], case["time"]["end"]) == (0.0005, 1.0)
     assert case["output"]["interval"] == 0.02
     assert case["probes"]["front"] is True
-    assert case["probes"]["pressure"] == [{"name": "wall", "x": 0.584, "y": 0.02}]
+    assert case["probes"]["wall_force"] is True
+    assert case["probes"]["pressure"] == [{"name": "wall", "x": 0.584, "y": 0.02, "diameter": 0.0}]
     assert [(g["name"], g["x"]) for g in case["probes"]["gauge"]] == [
         ("g1", pytest.approx(0.146 * 2)), ("g2", pytest.approx(0.146 * 3))]
     assert domain_box(case) == (0.0, 0.584, 0.0, 0.584)
@@ -118,7 +119,7 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["time"]["courant_max"] == 0.2
     assert case["solver"] == {"options": "", "pc_reuse": 1}
     assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}
-    assert case["probes"] == {"front": False, "pressure": [], "gauge": []}
+    assert case["probes"] == {"front": False, "wall_force": False, "pressure": [], "gauge": []}
     for section, key, kind in [("physics", "rho", float), ("mps", "beta", float),
                                ("physics", "viscosity", bool), ("output", "probe_every", int),
                                ("particles", "wall_layers", int)]:

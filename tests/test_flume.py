@@ -69,9 +69,32 @@ def test_report_from_the_run(flume, tmp_path):
     r = mps_flume("report", flume, "--out", tmp_path / "rep")
     assert r.returncode == 0, r.stderr
     for name in ("fig04_bottom_pressure.png", "fig09_wave_heights.png", "fig10_profile.png",
-                 "fig11_profiles.png", "snapshot_impact.png", "report.md"):
+                 "fig11_profiles.png", "snapshot_impact.png", "fig12_wall_force.png", "report.md"):
         assert (tmp_path / "rep" / name).stat().st_size > 1000
-    assert "Missing" not in (tmp_path / "rep" / "report.md").read_text()
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert "Missing" not in md and "## Wall force" in md and "Collision model at walls" in md
+
+
+def test_wall_force_of_the_flume(flume):
+    """The 1/30 beach leaves the wall foot dry: no force until the wave arrives. After the impact the
+    stage-2 force and the integral of the stage-2 pressure profile up the wall are two readings of one
+    load (measured at impact + 1 s: 1489 N/m against 1282 N/m; the wall probes average fluid and wall
+    particles within 4 l0 = 0.4 m, their p = 0 surface rows included)."""
+    d = read_probes(flume / "probes.h5")
+    s = json.loads((flume / "summary.json").read_text())
+    t, force = d["time"], d["force"]["Fx"]
+    impact = s["impact_time"]
+    assert force[t < impact - 0.5].max() == 0.0 and force.max() > 0.0
+    wf = s["wall_force"]
+    assert wf["wall_x"] == 40.0 and wf["wall_foot"] == pytest.approx(1.0)
+    for k in ("Fx", "moment"):
+        assert wf[k]["design"] == max(wf[k]["impulsive"], wf[k]["standing"]) == wf[k]["stabilized_max"]
+        assert wf[k]["max"] == d["force"][k].max() >= wf[k]["stabilized_max"]
+    prof = s["flume"]["profiles"][0]
+    with h5py.File(flume / "probes.h5") as h:
+        median = h["force_stabilized/Fx/median"][:]
+    ratio = median[np.argmin(np.abs(t - prof["t"]))] / np.trapz(prof["p"], prof["z"])
+    assert 0.8 < ratio < 1.5, ratio
 
 
 def test_stabilize_command(tmp_path):

@@ -120,6 +120,6 @@ def test_collision_removes_approach_and_keeps_momentum():
     u, v = np.array([1.0, -1.0]), np.zeros(2)
     kind = np.full(2, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, 2, L0)
-    kernels.collision(x, y, u, v, kind, 2, ptr, idx, 0.5 * L0, 0.5 * L0, 0.2, 1e-3)
+    kernels.collision(x, y, u, v, kind, 2, ptr, idx, 0.5 * L0, 0.5 * L0, 0.2, 1e-3, np.zeros((4, 2)))
     assert u[0] + u[1] == pytest.approx(0.0, abs=1e-14)
     assert u[1] - u[0] == pytest.approx(0.2 * 2.0)

@@ -47,6 +47,7 @@ def series(d):
     out = {f"p:{k}": v for k, v in p["pressure"].items()} | {f"e:{k}": v for k, v in p["eta"].items()}
     if p["front"] is not None:
         out["front"] = p["front"]
+    out |= {f"f:{k}": v for k, v in (p["force"] or {}).items()}  # dam_break.toml records the wall force
     return p["time"], out
 
 
@@ -97,6 +98,15 @@ def ref(DAM, tmp_path_factory):
     return out
 
 
+def test_collision_impulse_on_two_ranks_is_the_serial_one(ref):
+    """Each rank sums its own particles' collision velocity changes; the ranks' total repeats the
+    serial run's to what the solver leaves (the runs agree to ~1e-11 through END)."""
+    a, b = summary(ref[1]), summary(ref[2])
+    for key in ("collision_wall_impulse_Ns_per_m", "collision_fluid_impulse_abs_Ns_per_m"):
+        assert np.all(np.abs(np.subtract(a[key], b[key])) <= 1e-8 * np.abs(a[key]).max()), key
+    assert np.abs(a["collision_wall_impulse_Ns_per_m"]).max() > 0.0
+
+
 @pytest.fixture(scope="module")
 def halves(DAM, tmp_path_factory):
     """Runs stopped by --end-time HALF on 1 and 2 ranks (copied before each use)."""
@@ -122,6 +132,11 @@ def test_restart_same_ranks_repeats_the_run(DAM, ref, halves, tmp_path, ranks):
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     s = summary(d)
     assert s["status"] == "ok" and s["steps"] == summary(ref[ranks])["steps"] == 200
+    assert {"f:Fx", "f:moment"} <= set(series(d)[1])
+    # the collision's impulse over the whole run: the checkpoint's total plus the second half's
+    for key in ("collision_wall_impulse_Ns_per_m", "collision_fluid_impulse_abs_Ns_per_m"):
+        assert s[key] == pytest.approx(summary(ref[ranks])[key], rel=1e-12, abs=1e-15), key
+    assert s["collision_wall_impulse_Ns_per_m"][1] != 0.0  # the collapsing column meets the bed
     assert [(r["step"], r["ranks_before"], r["ranks"], r["checkpoint"]) for r in s["restarts"]] == \
         [(100, ranks, ranks, "end")]
     # the uninterrupted run's snapshot schedule (HALF is on the output.interval grid)

@@ -14,6 +14,7 @@ from ..case import budget
 from ..output import checkpoint
 from ..output.hdf5 import ProbeWriter, SnapshotWriter, write_json_atomic
 from ..post.analysis import analyze
+from ..post.force import analyze_force
 from ..simulation.step import RunError, Simulation, warm_up
 from ..solver import options, ppe
 from .errors import error
@@ -92,7 +93,8 @@ def run(case, opts, comm):
     resume_at = sim.t if restart else None  # outputs after the checkpoint are dropped
     if rank == 0:
         probes_w = ProbeWriter(os.path.join(out, "probes.h5"), sim.probes.pressure_names,
-                               sim.probes.gauge_names, sim.probes.front, meta, resume_at=resume_at)
+                               sim.probes.gauge_names, sim.probes.front, meta, resume_at=resume_at,
+                               force=sim.probes.wall_force is not None)
         snaps = SnapshotWriter(os.path.join(out, "particles.h5"), os.path.join(out, "particles.xdmf"),
                                {"case": case, "l0": sim.l0}, resume_at=resume_at)
     interval = case["output"]["interval"]
@@ -165,6 +167,7 @@ def run(case, opts, comm):
     if rank == 0:
         progress.update(sim, sim.ksp_its[-1] if sim.ksp_its else 0, final=True)
     its = np.array(sim.ksp_its or [0])
+    impulse = sim.collision_impulse()  # collective
     whole = keeper.whole_run(wall, phases)  # after restarts the summary covers the whole run
     summary = {
         "case": case["case"]["name"], "status": "failed" if failure else "interrupted" if stopped else "ok",
@@ -187,6 +190,9 @@ def run(case, opts, comm):
         "memory_estimate_bytes": budget.memory(case, comm.Get_size())["rank0"],
         "max_courant": sim.max_courant, "max_speed": sim.max_speed,
         "pc_setups": sim.solver.setups, "n0": sim.n0, "lambda_laplacian": sim.lam_l,
+        # momentum the collision model took from the water over the whole run (N s per metre of width)
+        "collision_wall_impulse_Ns_per_m": impulse["wall"], "collision_fluid_impulse_Ns_per_m": impulse["fluid"],
+        "collision_fluid_impulse_abs_Ns_per_m": impulse["fluid_abs"],
     }
     if rank == 0:
         probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])
@@ -198,6 +204,9 @@ def run(case, opts, comm):
             summary["impact_time"] = flume["impact_time"]
             for name, split in flume["probes"].items():
                 summary["probes"].setdefault(name, {}).update(split)
+        if sim.probes.wall_force is not None:
+            summary["wall_force"] = analyze_force(os.path.join(out, "probes.h5"), case, *sim.scene.far_wall(),
+                                                  summary.get("impact_time"))
         write_json_atomic(os.path.join(out, "summary.json"), summary)
         if failure:
             print(f"error: {failure} (outputs up to this step are in {out})", file=sys.stderr)

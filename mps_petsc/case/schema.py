@@ -213,6 +213,8 @@ SCHEMA = {
     },
     "probes": {
         "front":    Key(bool, False),
+        # force and overturning moment per metre on the far (right-hand) wall, from its wall particles
+        "wall_force": Key(bool, False),
         # diameter > 0: a wall sensor reading the mean pressure of the wall particles over its face
         "pressure": Key(Tables({"name": Key(str, check=PROBE_NAME),
                                 "x": Key(float), "y": Key(float),

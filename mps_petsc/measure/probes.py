@@ -5,7 +5,8 @@
 - wave gauge at x: the top of the water column in the strip |x - x_g| < l0, climbing from the bed
   through particles no more than 1.5 l0 apart, so a detached droplet or splash above a gap does not
   count as the surface; reported as elevation above the still-water level;
-- front (dam break): the largest x of a fluid particle plus l0/2, from the back wall at x = 0.
+- front (dam break): the largest x of a fluid particle plus l0/2, from the back wall at x = 0;
+- wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py).
 """
 import numpy as np
 from mpi4py import MPI
@@ -14,6 +15,7 @@ from numba import njit
 from ..mps.kernels import weight
 from ..particles import FLUID, DUMMY
 from .sensors import sensor_sums
+from .wall_force import WallForce
 
 GAUGE_GAP = 1.5  # l0: a larger vertical gap ends the water column
 
@@ -93,6 +95,7 @@ class Probes:
         self.bed = scene.bed_height(self.gx)
         self.still_water = scene.still_water
         self.front = bool(pr["front"])
+        self.wall_force = WallForce(scene, comm) if pr.get("wall_force") else None
         # wall sensors: a face of the given diameter on the wall the point lies on
         self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
         x0, x1 = scene.box[0], scene.box[1]
@@ -100,7 +103,8 @@ class Probes:
         self.vertical = np.array([min(abs(q["x"] - x0), abs(q["x"] - x1)) < 0.5 * self.l0 for q in pr["pressure"]])
 
     def sample(self, parts):
-        """(pressure, eta, front) on rank 0, None elsewhere. Collective."""
+        """(pressure, eta, front, force) on rank 0 (front and force None when not asked for), None
+        elsewhere. Collective."""
         n = parts.n_owned
         x, y, kind = parts.x[:n], parts.y[:n], parts.kind[:n]
         sums = np.zeros((2, self.px.size))
@@ -123,6 +127,7 @@ class Probes:
             self.comm.Reduce(local, glob, op=MPI.MAX, root=0)
             front = float(glob[0])
 
+        force = self.wall_force.sample(parts) if self.wall_force else None
         if self.comm.Get_rank() != 0:
             return None
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -131,4 +136,4 @@ class Probes:
         for k in range(self.gx.size):
             ys = np.concatenate([ys[start[k]:start[k + 1]] for start, ys in strips])
             eta[k] = surface_level(ys, self.bed[k], self.l0) - self.still_water
-        return pressure, eta, front
+        return pressure, eta, front, force

@@ -18,6 +18,10 @@ import numpy as np
 
 __all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "read_probes", "fsync_path"]
 
+# the far wall's force record (measure/wall_force.py): /force/<name>
+FORCE_NAMES = ("Fx", "moment")
+FORCE_UNITS = {"Fx": "N/m", "moment": "N m/m"}
+
 # Root attribute listing which attributes were JSON-encoded, so decoding is exact
 # (a user string that happens to look like JSON stays a string).
 _JSON_KEYS = "__json_keys__"
@@ -111,7 +115,8 @@ def _check_name(name: str, what: str):
 
 # ---------------------------------------------------------------- probes
 class ProbeWriter:
-    """DIR/probes.h5: /time, /pressure/<name> (Pa), /eta/<name> (m), optional /front (m), resizable, chunked.
+    """DIR/probes.h5: /time, /pressure/<name> (Pa), /eta/<name> (m), optional /front (m), optional
+    /force/Fx (N/m) and /force/moment (N m/m) (the far wall's, measure/wall_force.py), resizable, chunked.
 
     Samples are buffered in fixed-size arrays and appended to the datasets every `buffer`
     samples, so memory stays bounded whatever the run length.
@@ -121,7 +126,7 @@ class ProbeWriter:
     """
 
     def __init__(self, path, pressure_names, gauge_names, front: bool, attrs: dict,
-                 buffer: int = 200, resume_at: float | None = None):
+                 buffer: int = 200, resume_at: float | None = None, force: bool = False):
         self.pressure_names = [str(n) for n in pressure_names]
         self.gauge_names = [str(n) for n in gauge_names]
         for names, what in ((self.pressure_names, "pressure probe"), (self.gauge_names, "gauge")):
@@ -132,6 +137,7 @@ class ProbeWriter:
         if int(buffer) < 1:
             raise ValueError("buffer must be >= 1")
         self.front = bool(front)
+        self.force = bool(force)
         self._cap = int(buffer)
         self._k = 0          # samples in the buffer
         self._written = 0    # samples in the datasets
@@ -139,6 +145,7 @@ class ProbeWriter:
         self._p = np.empty((self._cap, len(self.pressure_names)))
         self._e = np.empty((self._cap, len(self.gauge_names)))
         self._fr = np.empty(self._cap)
+        self._fo = np.empty((self._cap, len(FORCE_NAMES)))
 
         if resume_at is not None:
             self._reopen(path, attrs, resume_at)
@@ -157,6 +164,12 @@ class ProbeWriter:
             self._dp = [mk(gp, n) for n in self.pressure_names]
             self._de = [mk(ge, n) for n in self.gauge_names]
             self._dfr = mk(self._f, "front") if self.front else None
+            self._dfo = []
+            if self.force:
+                gf = self._f.create_group("force", track_order=True)
+                self._dfo = [mk(gf, n) for n in FORCE_NAMES]
+                for d, n in zip(self._dfo, FORCE_NAMES):
+                    d.attrs["units"] = FORCE_UNITS[n]
             self._dt.attrs["units"] = "s"
             gp.attrs["units"] = "Pa"
             ge.attrs["units"] = "m"
@@ -171,11 +184,13 @@ class ProbeWriter:
         self._f = h5py.File(path, "r+")
         try:
             f = self._f
-            have = (list(f["pressure"]), list(f["eta"]), "front" in f)
-            if have != (self.pressure_names, self.gauge_names, self.front):
+            have = (list(f["pressure"]), list(f["eta"]), "front" in f, "force" in f)
+            if have != (self.pressure_names, self.gauge_names, self.front, self.force):
                 raise ValueError(f"{path}: holds probes {have[0]}, gauges {have[1]}, front {have[2]}, "
-                                 f"not {self.pressure_names}, {self.gauge_names}, {self.front}")
+                                 f"force {have[3]}, not {self.pressure_names}, {self.gauge_names}, "
+                                 f"{self.front}, {self.force}")
             self._dt, self._dfr = f["time"], f["front"] if self.front else None
+            self._dfo = [f["force"][n] for n in FORCE_NAMES] if self.force else []
             self._dp = [f["pressure"][n] for n in self.pressure_names]
             self._de = [f["eta"][n] for n in self.gauge_names]
             every, n = probe_series(f)
@@ -195,7 +210,9 @@ class ProbeWriter:
     def n_samples(self) -> int:
         return self._written + self._k
 
-    def append(self, t: float, pressure: np.ndarray, eta: np.ndarray, front: float | None = None):
+    def append(self, t: float, pressure: np.ndarray, eta: np.ndarray, front: float | None = None,
+               force: np.ndarray | None = None):
+        """One sample; force: [Fx, moment] (required when the file has /force, ignored otherwise)."""
         if self._f is None:
             raise RuntimeError("ProbeWriter is closed")
         p = np.asarray(pressure, dtype=float).reshape(-1)
@@ -203,11 +220,17 @@ class ProbeWriter:
         if p.size != len(self.pressure_names) or e.size != len(self.gauge_names):
             raise ValueError(f"expected {len(self.pressure_names)} pressures and "
                              f"{len(self.gauge_names)} elevations, got {p.size} and {e.size}")
+        if self.force:
+            fo = np.asarray([] if force is None else force, dtype=float).reshape(-1)
+            if fo.size != len(FORCE_NAMES):
+                raise ValueError(f"expected {len(FORCE_NAMES)} force values {FORCE_NAMES}, got {fo.size}")
         k = self._k
         self._t[k] = t
         self._p[k] = p
         self._e[k] = e
         self._fr[k] = np.nan if front is None else front  # NaN = no front found
+        if self.force:
+            self._fo[k] = fo
         self._k = k + 1
         if self._k == self._cap:
             self._write_buffer()
@@ -222,6 +245,7 @@ class ProbeWriter:
         pairs += [(d, self._e[:k, j]) for j, d in enumerate(self._de)]
         if self._dfr is not None:
             pairs.append((self._dfr, self._fr[:k]))
+        pairs += [(d, self._fo[:k, j]) for j, d in enumerate(self._dfo)]
         for d, vals in pairs:
             d.resize((b,))
             d[a:b] = vals
@@ -260,11 +284,13 @@ def probe_series(f):
     """Every series dataset of an open probes.h5 (time first), and their common length: a writer killed
     between two dataset resizes can leave unequal lengths, and only the common part holds."""
     every = [f["time"], *f["pressure"].values(), *f["eta"].values()] + ([f["front"]] if "front" in f else [])
+    every += list(f["force"].values()) if "force" in f else []
     return every, min(d.shape[0] for d in every)
 
 
 def read_probes(path) -> dict:
-    """{"time", "pressure": {name: arr}, "eta": {name: arr}, "front": arr or None, "attrs": dict}."""
+    """{"time", "pressure": {name: arr}, "eta": {name: arr}, "front": arr or None,
+    "force": {"Fx": arr, "moment": arr} or None, "attrs": dict}."""
     with h5py.File(path, "r") as f:
         n = probe_series(f)[1]
         return {
@@ -272,6 +298,7 @@ def read_probes(path) -> dict:
             "pressure": {k: d[:n] for k, d in f["pressure"].items()},
             "eta": {k: d[:n] for k, d in f["eta"].items()},
             "front": f["front"][:n] if "front" in f else None,
+            "force": {k: d[:n] for k, d in f["force"].items()} if "force" in f else None,
             "attrs": _get_attrs(f),
         }
 

@@ -1,6 +1,7 @@
 """Design-report figures and markdown for one flume run, and for a sweep of runs.
 
-    write_report(run_dir, out_dir)        -> file names written (fig04/09/10/11, snapshot_impact, report.md)
+    write_report(run_dir, out_dir)        -> file names written (fig04/09/10/11, snapshot_impact, fig12
+                                             when the run has a wall-force record, report.md)
     write_sweep_report(runs_dir, out_dir) -> file names written (fig06, fig07, sweep.md)
 
 Inputs are the run folder's summary.json, probes.h5 (plus its /stabilized group) and particles.h5.
@@ -16,6 +17,8 @@ import os
 
 import h5py
 import numpy as np
+
+from . import force as wall_force
 
 __all__ = ["write_report", "write_sweep_report"]
 
@@ -124,6 +127,7 @@ def _read_run(run_dir):
                         if isinstance(sub, h5py.Group):
                             run["stab"][name] = {k: sub[k][()] for k in STAGE_KEYS
                                                  if isinstance(sub.get(k), h5py.Dataset)}
+            run["force_stab"] = wall_force.read_stabilized(pp)
         except OSError as e:
             miss.append(f"stabilized series ({e})")
     run["particles"] = os.path.join(run_dir, "particles.h5")
@@ -564,7 +568,9 @@ def _report_md(run, figures):
                 FIG09: "Surface elevation at the wave gauges and max η towards the wall",
                 FIG10: "Pressure profile at impact + 1 s with design-formula profiles",
                 FIG11: "Stage-2 pressure profiles after impact",
-                SNAP: "Particles near the wall, fluid coloured by pressure"}
+                SNAP: "Particles near the wall, fluid coloured by pressure",
+                wall_force.FIG: "Force and overturning moment per metre on the far wall: raw, stage-1, stage-2"}
+    L += wall_force.force_md(run)
     if figures:
         L += ["## Figures", ""]
         for name in figures:
@@ -581,7 +587,8 @@ def write_report(run_dir, out_dir) -> list[str]:
     os.makedirs(out_dir, exist_ok=True)
     written = []
     for name, fn in ((FIG04, _fig_bottom), (FIG09, _fig_gauges), (FIG10, _fig_profile),
-                     (FIG11, _fig_profiles), (SNAP, _fig_snapshot)):
+                     (FIG11, _fig_profiles), (SNAP, _fig_snapshot),
+                     (wall_force.FIG, lambda r, path: wall_force.fig_force(r, path, _plt()))):
         try:
             ok = fn(run, os.path.join(out_dir, name))
         except Exception as e:  # noqa: BLE001 - one bad data set must not cost the whole report

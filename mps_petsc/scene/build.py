@@ -140,6 +140,10 @@ class TankScene(LatticeScene):
         fluid = interior & (ix < self.nfx) & (iy < self.nfy)
         return solid, interior, fluid
 
+    def far_wall(self):
+        """(x of the right-hand wall's face, height of its foot): the wall the wall force is read on."""
+        return self.width, 0.0
+
     def describe(self):
         return f"tank {self.width:g} m, water {self.fluid_width:g} x {self.fluid_height:g} m"
 
@@ -195,6 +199,10 @@ class FlumeScene(LatticeScene):
         gauges = [{"name": name, "x": self.length - d, "distance_from_wall": d} for name, d in self.GAUGES
                   if d < self.length]
         return pressure, gauges
+
+    def far_wall(self):
+        """(x of the wall's face, height of its foot, where the beach meets it)."""
+        return self.length, self.wall_foot
 
     def describe(self):
         return (f"flume {self.length:g} m, depth {self.depth:g} m, flat {self.flat:g} m then 1/{self.slope:g} "

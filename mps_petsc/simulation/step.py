@@ -26,6 +26,7 @@ from ..solver.ppe import PressureSolver, SolveFailed, assemble
 from ..mps.scratch import Scratch
 from ..measure.probes import Probes, _gauge_strips, _pressure_sums
 from ..measure.sensors import sensor_sums
+from ..measure.wall_force import wall_force_sums
 from ..scene.build import make_scene
 from ..scene.wavemaker import make_wavemaker
 
@@ -111,6 +112,9 @@ class Simulation:
         self.timers = defaultdict(float)
         self.ksp_its = []
         self.max_courant = self.max_speed = 0.0
+        # this rank's collision velocity changes summed over particles and steps: [du, dv] at walls,
+        # [du, dv] between fluid particles, and the fluid ones' magnitudes (collision_impulse)
+        self.collision_dv = np.zeros(5)
 
     @contextmanager
     def phase(self, name):
@@ -194,8 +198,11 @@ class Simulation:
         col_cfg = self.case["collision"]
         if col_cfg["enabled"]:
             with self.phase("other"):
+                split = self.scratch.get("collision_parts", 4 * n, np.float64).reshape(4, n)
                 kernels.collision(P.x, P.y, P.u, P.v, P.kind, n, ptr, idx, col_cfg["distance"] * self.l0,
-                                  col_cfg["wall_distance"] * self.l0, col_cfg["restitution"], dt)
+                                  col_cfg["wall_distance"] * self.l0, col_cfg["restitution"], dt, split)
+                self.collision_dv[:4] += split.sum(axis=1)
+                self.collision_dv[4] += np.hypot(split[2], split[3]).sum()
             with self.phase("halo"):
                 sl.refresh(P, ("x", "y", "u", "v"))
 
@@ -342,6 +349,22 @@ class Simulation:
                                  self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
+    def collision_sums(self):
+        """collision_dv summed over ranks (collective; a checkpoint stores it, rank 0 takes it back)."""
+        total = np.zeros(5)
+        self.comm.Allreduce(self.collision_dv, total, op=MPI.SUM)
+        return total
+
+    def collision_impulse(self):
+        """Momentum the collision model took from the water over the run, N s per metre of width (each
+        particle rho l0^2 per metre): {"wall": [Jx, Jy], "fluid": [Jx, Jy], "fluid_abs": J} (collective).
+        At walls J is the impulse the wall received (water running into the far wall: Jx > 0); between
+        fluid particles the pairs cancel (J ~ 0 to rounding) and fluid_abs sums each particle's |m dv|."""
+        m = self.rho * self.l0**2
+        d = self.collision_sums()
+        taken = -m * d[:4] + 0.0  # + 0.0: no -0.0 where nothing collided
+        return {"wall": taken[:2].tolist(), "fluid": taken[2:].tolist(), "fluid_abs": float(m * d[4])}
+
     def _check(self, P, stage, t, step):
         """NaN/Inf, a particle out of the domain, or one moving more than l0 in a step (Courant number
         above 1: the flow is blowing up or dt is too large), detected in the step they appear
@@ -439,7 +462,7 @@ def warm_up():
     ptr, idx = neighbor_list(x, y, n, 0.25)
     kernels.viscous_acceleration(x, y, u, v, kind, n, ptr, idx, 0.25, 1.0, 1e-6, ax, ay)
     kernels.explicit_step(x, y, u, v, kind, n, ax, ay, 0.0, -9.81, 1e-3)
-    kernels.collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3)
+    kernels.collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3, np.zeros((4, n)))
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
@@ -466,3 +489,4 @@ def warm_up():
                 np.zeros((2, 1)))
     _pressure_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), 0.21, np.zeros((2, 1)))
     _gauge_strips(x, y, kind, n, np.array([0.5]), 0.1)
+    wall_force_sums(x, y, p, kind, n, 0.5, 0.1, 0.0, np.zeros(2))

@@ -96,7 +96,7 @@ def test_dam_break_case_loads():
     assert (case["time"]["dt"], case["time"]["end"]) == (0.0005, 1.0)
     assert case["output"]["interval"] == 0.02
     assert case["probes"]["front"] is True
-    assert case["probes"]["pressure"] == [{"name": "wall", "x": 0.584, "y": 0.02}]
+    assert case["probes"]["pressure"] == [{"name": "wall", "x": 0.584, "y": 0.02, "diameter": 0.0}]
     assert [(g["name"], g["x"]) for g in case["probes"]["gauge"]] == [
         ("g1", pytest.approx(0.146 * 2)), ("g2", pytest.approx(0.146 * 3))]
     assert domain_box(case) == (0.0, 0.584, 0.0, 0.584)

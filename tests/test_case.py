@@ -109,7 +109,7 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["case"]["description"] == ""
     assert case["particles"]["wall_layers"] == 1
     assert case["physics"] == {"rho": 1000.0, "g": 9.81, "viscosity": True, "nu": 1e-6}
-    assert case["mps"] == {"re_density": 4.0, "re_laplacian": 4.0, "beta": 0.97,
+    assert case["mps"] == {"scheme": "pmin", "wall_source": "full", "re_density": 4.0, "re_laplacian": 4.0, "beta": 0.97,
                            "gradient": "pmin", "clamp_negative": True, "dummy_pressure": False,
                            "surface_radius": 0.0, "count_ratio": 0.0, "source": "density", "source_gamma": 0.01,
                            "relaxation": 1.0}

@@ -14,7 +14,7 @@ import re
 import tomllib
 from typing import NamedTuple
 
-from . import presets
+from . import presets, schemes
 
 __all__ = ["CaseError", "load_case", "parse_override", "domain_box", "SCHEMA"]
 
@@ -128,7 +128,7 @@ SCHEMA = {
             "wall_height":   Key(float, check=POSITIVE),
         },
         "flume": {
-            # SPEC §2: 10 m flat bed from the piston, then a 1/slope beach up to the vertical wall
+            # Takanashi et al.: 10 m flat bed from the piston, then a 1/slope beach up to the vertical wall
             "length":        Key(float, 40.0, POSITIVE),          # m, piston face (at rest) to the wall
             "depth":         Key(float, 1.0, POSITIVE),           # m, still water over the flat bed
             "flat_length":   Key(float, 10.0, Range(">= 0")),     # m
@@ -149,9 +149,12 @@ SCHEMA = {
         "nu":        Key(float, 1e-6, Range(">= 0")),
     },
     "mps": {
+        # a named set of the strategy keys below (case/schemes.py); keys given here win over it
+        "scheme":         Key(str, schemes.DEFAULT, OneOf(*schemes.SCHEMES)),
         "re_density":     Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
+        # Koshizuka's p_min form (stable) or the seed's p_i; the scheme sets it
         "gradient":       Key(str, "pmin", OneOf("pmin", "seed")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
@@ -165,11 +168,15 @@ SCHEMA = {
         "source_gamma":   Key(float, 0.01, Range("(0, 1]")),
         # the density source's relaxation coefficient (MPS-Basic uses 0.2); 1: the seed's
         "relaxation":     Key(float, 1.0, Range("(0, 1]")),
+        # a wall row's source: as an interior row's ("full"), or scaled to the share of its
+        # neighbourhood the PPE sees ("support": the dummies are outside it; mps/wall/support.py)
+        "wall_source":    Key(str, "full", OneOf("full", "support")),
     },
     "collision": {
         "enabled":     Key(bool, True),
         "distance":    Key(float, 0.5, Range("(0, 1]")),      # units of l0
         # against wall and dummy particles, units of l0: above 0.5 water cannot slip between two of them
+        # while dummies carry no pressure (the stabilized scheme, whose dummies push, uses 0.5)
         "wall_distance": Key(float, 0.8, Range("(0, 1]")),
         "restitution": Key(float, 0.2, Range("[0, 1]")),
     },
@@ -511,6 +518,7 @@ def load_case(path, overrides=()):
             _apply_override(raw, section, key, value)
             explicit.add((section, key))
         presets.fill(raw)          # under the file's keys and --set
+        schemes.fill(raw)
         case = _validate(raw)
         presets.scale_dt(case, explicit)
         return case

@@ -1,7 +1,7 @@
 """After a flume run (rank 0): the seed's two-stage stabilization of every wall probe, the
 impulsive / standing-wave split, wave heights at the gauges, and the design formulas beside them.
 
-Definitions (SPEC §1-2, seed §3-4):
+Definitions (Takanashi et al., *Study of tsunami force by the stabilized MPS method*):
 - impact: the first time the stage-2 bottom pressure rises above its initial level by
   max(rho g l0, 5% of its range) — a dry wall foot (1/30) starts at 0, a wet one (1/50) at its
   still-water pressure;

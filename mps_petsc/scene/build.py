@@ -145,7 +145,7 @@ class TankScene(LatticeScene):
 
 
 class FlumeScene(LatticeScene):
-    """The seed's wave flume (SPEC §2): a piston at x = 0 (at rest), a flat bed to flat_length, a
+    """The wave flume of Takanashi et al.: a piston at x = 0 (at rest), a flat bed to flat_length, a
     1/slope beach up to the vertical wall at x = length; still water `depth` over the flat bed.
     The bed is the staircase of lattice points below the bed line; the wall foot is where the beach
     meets the wall, and the bed runs on flat behind the wall and under the piston."""

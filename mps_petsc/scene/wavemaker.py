@@ -1,7 +1,7 @@
 """Piston wavemaker: the wall particles of body PISTON follow a prescribed displacement X(t).
 
 X(t) = (S/2)(1 - cos 2 pi t / T) for 0 <= t <= T (out to S at T/2 and back), then at rest at X = 0
-(SPEC §2, seed §4). The particles are moved by the exact increment X(t + dt) - X(t), so their
+(Takanashi et al., after Tanimoto et al. 1984). The particles are moved by the exact increment X(t + dt) - X(t), so their
 positions stay x_initial + X(t) to rounding, and carry the velocity X'(t + dt) that the viscous term
 and the collision model see.
 """

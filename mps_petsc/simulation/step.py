@@ -1,4 +1,4 @@
-"""The MPS time loop (fractional step, SPEC §1) on N ranks; one rank is N = 1.
+"""The MPS time loop (fractional step, Koshizuka & Oka 1996) on N ranks; one rank is N = 1.
 
 Per step: explicit viscosity (from the previous step's list) and gravity; checks; the halo at the
 predicted positions (rebuilt with migration and cell order once a particle has moved
@@ -18,6 +18,7 @@ from petsc4py import PETSc
 from ..mps import kernels
 from ..mps.source import hs, mixed
 from ..mps.surface import count as surface_count
+from ..mps.wall import support
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..parallel.slabs import Slabs, particle_work, slab_edges
 from ..mps.neighbors import NeighborSearch, neighbor_list
@@ -340,6 +341,8 @@ class Simulation:
         else:
             hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
                                  self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
+        if self.case["mps"]["wall_source"] == "support":
+            support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs)
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def _check(self, P, stage, t, step):
@@ -461,6 +464,7 @@ def warm_up():
     cnt = np.zeros(n, np.int64)
     surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
     surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 1.0, 10.0, n, solved)
+    support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n))
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
     sensor_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), np.array([0.1]), np.array([True]), 0.1,
                 np.zeros((2, 1)))

@@ -1,0 +1,79 @@
+"""Named schemes: what they fill in, and the still-tank figures the stabilized scheme is for."""
+import os
+
+import numpy as np
+import pytest
+
+from conftest import mps_flume
+from mps_petsc.case.schema import CaseError, load_case
+from mps_petsc.output.hdf5 import read_probes
+
+STILL = """
+[case]
+name = "still"
+[scene]
+kind = "tank"
+width = 0.36
+depth = 0.48
+wall_height = 0.6
+[particles]
+l0 = 0.024
+[time]
+dt = 0.002
+end = 6.0
+[output]
+interval = 3.0
+[[probes.pressure]]
+name = "bottom"
+x = 0.18
+y = 0.0
+"""
+
+
+def write(tmp_path, text, name="case.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_scheme_fills_only_what_the_case_leaves_open(tmp_path):
+    path = write(tmp_path, STILL + '[mps]\nscheme = "seed"\n')
+    case = load_case(path)
+    assert case["mps"]["gradient"] == "seed" and case["collision"]["wall_distance"] == 0.8
+    case = load_case(path, ["mps.gradient=pmin"])
+    assert case["mps"]["gradient"] == "pmin"          # the explicit key wins
+    st = load_case(path, ["mps.scheme=stabilized"])
+    assert st["mps"]["dummy_pressure"] and st["mps"]["relaxation"] == 0.2 and st["collision"]["wall_distance"] == 0.5
+
+
+def test_unknown_scheme_is_one_line(tmp_path):
+    with pytest.raises(CaseError, match=r"mps\.scheme: must be one of"):
+        load_case(write(tmp_path, STILL + '[mps]\nscheme = "fancy"\n'))
+
+
+@pytest.fixture(scope="module")
+def still_tank(tmp_path_factory):
+    out = {}
+    for scheme in ("stabilized", "pmin"):
+        d = tmp_path_factory.mktemp(scheme)
+        case = write(d, STILL)
+        r = mps_flume("run", case, "--out", d / "run", "--set", f"mps.scheme={scheme}", "--progress-every", "0")
+        assert r.returncode == 0, r.stderr
+        probes = read_probes(os.path.join(d, "run", "probes.h5"))
+        out[scheme] = probes["pressure"]["bottom"][probes["time"] >= 5.0]
+    return out
+
+
+def test_stabilized_still_tank_pressure_is_steady(still_tank):
+    """Step-to-step scatter of the bottom probe after 5 s (measured 0.5 %; pmin: 17 %, spikes to
+    0.57 rho g h), never below half of rho g h."""
+    p, rgh = still_tank["stabilized"], 1000.0 * 9.81 * 0.48
+    assert np.std(np.diff(p)) / np.sqrt(2) / p.mean() < 0.05
+    assert p.min() > 0.5 * rgh
+    # its known cost: the level reads low (measured -3.3 % at 20 rows; docs/validation.md)
+    assert p.mean() == pytest.approx(rgh, rel=0.05)
+
+
+def test_stabilized_is_quieter_than_pmin(still_tank):
+    scatter = {k: np.std(np.diff(p)) / p.mean() for k, p in still_tank.items()}
+    assert scatter["stabilized"] < 0.2 * scatter["pmin"]

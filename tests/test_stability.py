@@ -36,9 +36,11 @@ def summary(out):
     return json.loads((out / "summary.json").read_text())
 
 
-def bottom_error(out, after=0.5):
+def wall_error(out, after=0.5):
+    """Mean force per metre on the tank's right wall over rho g h^2 / 2, minus 1: the hydrostatic load a
+    wall designer reads (the floor probe averages over 4 l0 above the floor and reads low)."""
     d = read_probes(out / "probes.h5")
-    return float(d["pressure"]["bottom"][d["time"] >= after].mean() / P_BOTTOM - 1)
+    return float(d["force"]["Fx"][d["time"] >= after].mean() / (P_BOTTOM * DEPTH / 2) - 1)
 
 
 def one_line_exit_2(r, out, *fragments):
@@ -159,7 +161,7 @@ def test_coarsest_lattice_holds_hydrostatic_pressure(tmp_path):
     # 4 particles over the depth (the schema's minimum): l0 = 0.125 m
     r = run(tmp_path, TANK, "--set", "particles.l0=0.125", "--set", "time.dt=0.01", "--end-time", "5")
     assert r.returncode == 0, r.stderr
-    assert abs(bottom_error(tmp_path)) < 0.05      # measured -2.5 %
+    assert abs(wall_error(tmp_path)) < 0.25        # measured +19 % (the pmin scheme: +46 %)
     s = summary(tmp_path)
     assert s["max_speed"] < 0.3 * FREE_FALL        # measured 0.73 m/s = 0.23 sqrt(2 g h)
 
@@ -170,9 +172,9 @@ def test_fine_lattice_short_run(tmp_path):
     assert r.returncode == 0, r.stderr
     d = read_probes(tmp_path / "probes.h5")
     settled = d["time"] >= 0.1                     # after the start-up fall of about one l0
-    p = d["pressure"]["bottom"][settled]
-    assert abs(p.mean() / P_BOTTOM - 1) < 0.01     # measured -0.35 %
-    assert np.abs(p / P_BOTTOM - 1).max() < 0.03   # every sample: measured -1.0 .. +0.6 %
+    f = d["force"]["Fx"][settled] / (P_BOTTOM * DEPTH / 2)
+    assert abs(f.mean() - 1) < 0.02                # wall force, measured -1.2 %
+    assert np.abs(f - 1).max() < 0.03              # every sample: measured -1.8 .. -0.9 %
     assert summary(tmp_path)["max_speed"] < 0.15 * FREE_FALL     # measured 0.30 m/s
 
 
@@ -185,7 +187,8 @@ def test_re_of_one_l0_is_refused(tmp_path):
 def test_re_density_2_1_blows_up_in_still_water_cleanly(tmp_path):
     """The known instability (README): with re_density = 2.1 l0 at l0 = 0.02 m the pressure
     oscillation grows until particles are thrown faster than l0 per step, within 0.15 s."""
-    r = run(tmp_path, TANK, "--set", "mps.re_density=2.1", "--end-time", "0.5", ranks=2)
+    # the pmin scheme's blow-up (the stabilized default holds here: wall force +6 % over 0.5 s)
+    r = run(tmp_path, TANK, "--set", "mps.re_density=2.1", "--set", "mps.scheme=pmin", "--end-time", "0.5", ranks=2)
     line, s = clean_failure(r, tmp_path, "after the correction", "particle moved more than l0 in one step",
                             "Courant number", "particle ")
     assert s["end_time"] < 0.15 and s["ranks"] == 2
@@ -193,38 +196,38 @@ def test_re_density_2_1_blows_up_in_still_water_cleanly(tmp_path):
 
 def test_re_density_1_5_fails_cleanly(tmp_path):
     # 8 neighbours within 1.5 l0: the number density cannot hold the lattice, it collapses in a few steps
-    r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.re_density=1.5", "--end-time", "0.5")
+    # the pmin scheme's blow-up row (the stabilized default holds here: wall force +2.5 % over 0.5 s)
+    r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.re_density=1.5", "--set", "mps.scheme=pmin", "--end-time", "0.5")
     line, s = clean_failure(r, tmp_path, "particle ")
     assert s["end_time"] < 0.1
 
 
 @pytest.mark.parametrize("re, lo, hi", [
-    # both radii 2.1 l0 at l0 = 0.05 m run (-1.6 %; -0.8 .. -1.9 % for dt 4 .. 5.1 ms); re_density = 2.1
-    # alone is marginal there (it runs at dt = 5 ms and blows up at 0.875 s at dt = 5 ms + 1 ulp)
-    (2.1, -0.04, 0.02),
-    (6.0, 0.0, 0.07),     # measured +3.2 %: wider radii over 10 particles of depth read high
-    (8.0, 0.04, 0.13),    # measured +8.7 %
+    # the wall force over 10 particles of depth: measured +3.8 % (2.1 l0), +2.8 % (6 l0), +5.0 % (8 l0)
+    (2.1, -0.02, 0.10),
+    (6.0, 0.0, 0.06),
+    (8.0, 0.02, 0.09),
 ])
 def test_wide_and_narrow_radii_hydrostatic(tmp_path, re, lo, hi):
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}",
             "--end-time", "2")
     assert r.returncode == 0, r.stderr
-    assert lo < bottom_error(tmp_path) < hi
+    assert lo < wall_error(tmp_path) < hi
     assert summary(tmp_path)["max_speed"] < 0.3 * FREE_FALL
 
 
-@pytest.mark.parametrize("beta, tol", [(0.9, 0.02), (0.99, 0.02), (0.999, 0.04)])
+@pytest.mark.parametrize("beta, tol", [(0.9, 0.03), (0.99, 0.04), (0.999, 0.04)])   # measured -1.1, +2.0, +1.2 %
 def test_beta_near_its_upper_bound_holds_hydrostatic(tmp_path, beta, tol):
-    # measured -0.8 %, -0.4 %, +1.8 %
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", f"mps.beta={beta}", "--end-time", "2")
     assert r.returncode == 0, r.stderr
-    assert abs(bottom_error(tmp_path)) < tol
+    assert abs(wall_error(tmp_path)) < tol
 
 
 def test_low_beta_fails_cleanly(tmp_path):
     """beta = 0.8: the surface row (n / n0 about 0.8 at re = 4 l0) is solved as interior water
-    with a large deficit, pulls the water apart, and the run stops within 0.1 s."""
-    r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.beta=0.8", "--end-time", "0.5")
+    with a large deficit, pulls the water apart, and the run stops within 0.1 s (the pmin scheme; the
+    stabilized default's relaxed source takes 0.105 s to the same end, a diverged solve)."""
+    r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.beta=0.8", "--set", "mps.scheme=pmin", "--end-time", "0.5")
     line, s = clean_failure(r, tmp_path)
     assert s["end_time"] < 0.1
 
@@ -238,7 +241,7 @@ def test_loose_ksp_tolerance_keeps_hydrostatic_pressure(tmp_path):
     assert s["solver"].endswith("rtol=0.001")
     # warm-started from the last pressure, 1.7 iterations a step instead of 4.6 at rtol 1e-8
     assert s["ksp_iterations"]["mean"] < 3
-    assert abs(bottom_error(tmp_path)) < 0.01      # measured -0.23 % (-0.36 % at rtol 1e-8)
+    assert abs(wall_error(tmp_path)) < 0.04        # wall force, measured +2.2 %
 
 
 def test_failed_preconditioner_stops_cleanly(tmp_path):
@@ -271,7 +274,7 @@ def test_a_minute_of_still_water(tmp_path):
     s = summary(tmp_path)
     assert s["steps"] == 6000
     assert s["max_speed"] < 0.25 * FREE_FALL       # measured 0.60 m/s = 0.19 sqrt(2 g h)
-    assert abs(bottom_error(tmp_path, after=10)) < 0.02     # measured -0.44 %
+    assert abs(wall_error(tmp_path, after=10)) < 0.02       # wall force, measured +0.5 %
     with h5py.File(tmp_path / "particles.h5") as f:
         snaps = [f["snapshots"][k] for k in sorted(f["snapshots"])]
         assert len(snaps) == 13
@@ -300,7 +303,8 @@ def test_violent_impact_wall_pressure(impact):
     assert t.size == 2001 and np.isfinite(p).all() and np.isfinite(front).all()
     hit = t[np.argmax(front >= 4 * A - 1e-9)]
     assert 0.2 < hit < 0.35
-    assert np.all(p[front < 4 * A - 4 * A / 8] == 0.0)     # dry until the surge is within re of it
+    # dry until the surge is within 2 re of it (the wall particles it reads are wet within re of water)
+    assert np.all(p[front < 4 * A - 2 * 4 * A / 8] == 0.0)
     assert p.max() > 2000.0                        # rho u^2 / 2 at 2 m/s; measured 68 kPa (one sample)
     k = 200                                        # 0.1 s of rows
     mean = np.convolve(p, np.ones(k) / k, mode="valid")

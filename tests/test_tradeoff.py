@@ -89,14 +89,14 @@ def test_rows_vary_one_setting_at_a_time():
 
 def test_mini_sweep_measures_both_references(tmp_path):
     """Tiny real runs through mpirun: finite errors that agree with the references, and a run that
-    blows up (re_density = 1.5 l0: within 0.05 s) is a row with its message, not the end of the sweep."""
-    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1, factors={"re_density": (1.5,)}),
+    blows up (re_density = 1.1 l0: within 0.06 s) is a row with its message, not the end of the sweep."""
+    scenarios = [tradeoff.Scenario("hydrostatic", "hydrostatic.toml", 0.7, 0.05, 0.1, factors={"re_density": (1.1,)}),
                  tradeoff.Scenario("dam_break", "dam_break.toml", 0.3, tradeoff._a(10), 0.32)]
     rows = tradeoff.sweep(scenarios, [2], str(tmp_path), log=lambda s: None)
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"], [r.get("note") for r in rows]
     back = tradeoff.read_csv(str(tmp_path / "tradeoff.csv"))
     hydro, blown, dam = back
-    assert abs(hydro["hydro_err"]) < 0.02          # rho g h within 2 % on a 10-particle-deep tank
+    assert abs(hydro["hydro_err"]) < 0.04          # wall force within 4 % on a 10-particle-deep tank
     assert 0 < dam["front_z_err"] < 0.15           # Martin & Moyce front, measured 6 % at a/10
     assert abs(dam["front_speed_err"]) < 0.2
     for r in (hydro, dam):

@@ -244,15 +244,20 @@ def test_collision_takes_nothing_at_still_walls(still_case, tmp_path):
 
 
 def test_collision_impulse_at_the_far_wall_of_a_dam_break(tmp_path):
-    """The surge reaches the far wall near 0.22 s: by 0.4 s the collision has taken x-momentum from the
-    water (its velocity change is against the flow, so the impulse it hands the wall, Jx, is > 0).
-    Measured at a/10: Jx = 7.95 N s/m, 7.8 % of the water's mass times sqrt(2 g 2a) (before the
-    surge reaches the wall, at 0.2 s, only 0.52 N s/m from the bed)."""
-    ok(mps_flume("run", os.path.join(CASES, "dam_break.toml"), "--out", tmp_path, "--end-time", 0.4,
-                 "--set", "particles.l0=0.0146", "--set", "output.interval=0.1"))
-    s = summary(tmp_path)
+    """The surge reaches the far wall near 0.22 s. With the pmin scheme (dummies without pressure, the
+    guard at 0.8 l0) the collision takes x-momentum from the water by 0.4 s (against the flow: the
+    impulse it hands the wall, Jx, is > 0; measured at a/10: Jx = 7.95 N s/m, 7.8 % of the water's
+    mass times sqrt(2 g 2a)). With the stabilized default the wall's own pressure stops most of the
+    water: the guard (0.5 l0) takes 1.23 N s/m, 1.2 %."""
     a = 0.146
     momentum = RHO * a * 2 * a * np.sqrt(2 * G * 2 * a)
-    jx, jy = s["collision_wall_impulse_Ns_per_m"]
-    assert jx > 0.03 * momentum, jx / momentum
-    assert s["wall_force"]["Fx"]["max"] > 0.0
+    taken = {}
+    for scheme in ("pmin", "stabilized"):
+        out = tmp_path / scheme
+        ok(mps_flume("run", os.path.join(CASES, "dam_break.toml"), "--out", out, "--end-time", 0.4,
+                     "--set", "particles.l0=0.0146", "--set", "output.interval=0.1", "--set", f"mps.scheme={scheme}"))
+        s = summary(out)
+        taken[scheme] = s["collision_wall_impulse_Ns_per_m"][0]
+        assert s["wall_force"]["Fx"]["max"] > 0.0
+    assert taken["pmin"] > 0.03 * momentum, taken["pmin"] / momentum
+    assert 0.0 <= taken["stabilized"] < 0.25 * taken["pmin"], taken

@@ -1,14 +1,14 @@
 """Named MPS schemes: `[mps] scheme = "..."` fills the strategy keys a case file does not set
 (a key the case or --set gives wins over the scheme's).
 
-- "pmin" (the default): the seed with Koshizuka's p_min gradient: full density source, dummies
-  without pressure, the collision guard at 0.8 l0 from walls.
-- "stabilized": the density source relaxed to 0.2 of its strength (as MPS-Basic runs it), dummies that
-  carry their wall particle's pressure continued hydrostatically (the wall, not the collision guard,
-  stops the water), the wall rows' source scaled to the part of their neighbourhood the PPE sees
-  (mps/wall/support.py) and the guard at 0.5 l0. Its still-tank pressure scatters 0.1 % from step to
-  step (pmin: 15 %) and its Zhou et al. (1999) sensor rises on time, but it reads hydrostatic pressure
-  low (-3.5 % on the 25-row tank, -19 % 4 rows deep): not the default (docs/validation.md).
+- "stabilized" (the default): the density source relaxed to 0.2 of its strength (as MPS-Basic runs
+  it), dummies that carry their wall particle's pressure continued hydrostatically (the wall, not the
+  collision guard, stops the water), the wall rows' source scaled to the part of their neighbourhood
+  the PPE sees (mps/wall/support.py) and the guard at 0.5 l0. Chosen from docs/validation.md: still
+  water's wall force within 1 % of rho g h^2/2 at 25 rows (pmin: +8 %), its pressure steady to 0.1 %
+  from step to step (pmin: 15 %), the Zhou et al. (1999) impact on time.
+- "pmin": Koshizuka's p_min gradient with the full density source, dummies without pressure and the
+  guard at 0.8 l0 (the default before the wall-pressure work): its walls read 8-46 % high.
 - "seed": the scheme of Takanashi et al. (*Study of tsunami force by the stabilized MPS method*) as
   written: the pmin scheme with the p_i gradient.
 """
@@ -20,7 +20,7 @@ SCHEMES = {
     "pmin": {"mps.gradient": "pmin", "mps.source": "density", "mps.relaxation": 1.0,
              "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8},
 }
-DEFAULT = "pmin"
+DEFAULT = "stabilized"
 
 
 def fill(raw):

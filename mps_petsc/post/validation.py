@@ -26,6 +26,12 @@ def front_errors(probes_path, a, reference, g=9.81):
     return speed, err
 
 
+def wall_force_error(probes_path, expected, after):
+    """Relative error of the time-averaged force per metre on the right wall (probes.wall_force)."""
+    d = read_probes(probes_path)
+    return float(d["force"]["Fx"][d["time"] >= after].mean() / expected - 1)
+
+
 def hydrostatic_error(probes_path, probe, expected, after):
     """Relative error of the time-averaged probe pressure after the start-up transient."""
     d = read_probes(probes_path)

@@ -44,7 +44,7 @@ COLUMNS = ("scenario", "label") + SETTINGS + (
     "front_vs_finest", "impact_t", "impulsive_pa", "standing_pa", "tanimoto_ratio", "impulsive_vs_finest",
     "standing_vs_finest", "error", "pareto", "reference", "note")
 # the error each scenario's Pareto front is drawn on
-PRIMARY = {"hydrostatic": ("|hydro_err|", "|bottom pressure / rho g h - 1|"),
+PRIMARY = {"hydrostatic": ("|hydro_err|", "|wall force / (rho g h^2 / 2) - 1|"),
            "dam_break": ("front_z_err", "mean |Z - Z_MM| / Z_MM, T <= 3"),
            "flume": ("max |impulsive, standing vs finest|", "max |p / p_finest - 1| (bottom)")}
 
@@ -230,7 +230,7 @@ def run_row(row, case_path, out, timeout):
 def measure(row, out, summary, case_path):
     """Each scenario's own errors (before the finest-run comparisons, which need every row)."""
     from ..output.hdf5 import read_probes
-    from ..post.validation import front_errors, hydrostatic_error, load_martin_moyce
+    from ..post.validation import front_errors, load_martin_moyce, wall_force_error
     probes = os.path.join(out, "probes.h5")
     try:
         if row["scenario"] == "hydrostatic":
@@ -239,7 +239,8 @@ def measure(row, out, summary, case_path):
             case = load_case(case_path, [f"particles.l0={row['l0']!r}"])
             h = make_scene(case).fluid_height
             rho_g_h = case["physics"]["rho"] * case["physics"]["g"] * h
-            row["hydro_err"] = hydrostatic_error(probes, "bottom", rho_g_h, after=HYDRO_AFTER)
+            # the side wall's force, rho g h^2 / 2 per metre (the floor probe averages over 4 l0 and reads low)
+            row["hydro_err"] = wall_force_error(probes, rho_g_h * h / 2, after=HYDRO_AFTER)
         elif row["scenario"] == "dam_break":
             speed, err = front_errors(probes, A, load_martin_moyce(MARTIN_MOYCE))
             row.update(front_speed=speed, front_speed_err=speed / MM_SPEED - 1, front_z_err=err)
@@ -385,7 +386,7 @@ def _num(v, fmt):
 
 
 MD_COLUMNS = {
-    "hydrostatic": [("bottom p err", lambda r: _pct(r.get("hydro_err")))],
+    "hydrostatic": [("wall force err", lambda r: _pct(r.get("hydro_err")))],
     "dam_break": [("front err (MM)", lambda r: _pct(r.get("front_z_err"), 1, "")),
                   ("dZ/dT vs 1.35", lambda r: _pct(r.get("front_speed_err"), 1)),
                   ("front vs finest", lambda r: _pct(r.get("front_vs_finest"), 1, ""))],

@@ -255,15 +255,14 @@ def test_particle_estimate_matches_the_built_scene(path, sets):
         assert est[k] == pytest.approx(v, abs=(slack if k == "fluid" else 0) + 1e-6), k
 
 
-def test_memory_estimate_terms():
-    """At the seed flume (74,175 particles, 1 rank): the terms as the model states them, and the
-    peak RSS measured here (384 MB, summary.json peak_rss_bytes) within 10 %."""
+def test_memory_estimate_at_a_point_it_was_not_fitted_at():
+    """The solver's bytes per nonzero (HYPRE_NNZ) were fitted by least squares on two 1-rank runs (the
+    dam break at 21,660 particles and this flume at 74,175); the flume's rank 0 on 2 ranks is not one
+    of them: measured peak RSS 305 MB (docs/performance.md, Memory; the model was -3.1 %). Within 5 %:
+    the solver's share there is 38 MB, and doubling or halving it would read +9 % or -9 %."""
     case = load_case(FLUME)
-    m = budget.memory(case)
-    assert m["particles"] == 74175
-    assert budget.neighbours_within(4.0) == 48 and budget.neighbours_within(2.1) == 12
-    nnz = (62500 + 2327) * 49
-    assert m["parts"]["hypre"] == pytest.approx(nnz * budget.HYPRE_NNZ)
-    assert m["rank0"] == pytest.approx(384.2e6, rel=0.10)
-    two = budget.memory(case, 2)
-    assert two["rank0"] < m["rank0"] and two["total"] > m["total"]   # each rank has its own baseline
+    one, two = budget.memory(case), budget.memory(case, 2)
+    assert one["particles"] == 74175
+    assert budget.neighbours_within(4.0) == 48 and budget.neighbours_within(2.1) == 12   # lattice counts
+    assert two["rank0"] == pytest.approx(305e6, rel=0.05)
+    assert two["rank0"] < one["rank0"] and two["total"] > one["total"]   # each rank has its own baseline

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
+from figures import RAW_GREY, TAB_GREEN, TAB_RED, WALL_GREY, check_png, colour_pixels
 from mps_petsc.post import formulas
 from mps_petsc.output.hdf5 import read_probes
 
@@ -50,15 +51,32 @@ def test_summary_has_the_split_and_the_formulas(flume):
     f = s["flume"]
     assert 11.0 < f["impact_time"] < 13.5 and s["impact_time"] == f["impact_time"]
     bottom = s["probes"]["bottom"]
-    assert bottom["design_pa"] == max(bottom["impulsive_pa"], bottom["standing_pa"]) > 1000.0
+    assert bottom["design_pa"] == max(bottom["impulsive_pa"], bottom["standing_pa"])
+    # the standing phase is slow: the wall foot then carries about the hydrostatic pressure of the water
+    # standing at the wall, whose depth the front gauge (0.02 m from it) measures independently of the
+    # pressure probe: rho g h within 30 % (measured 1.10 rho g h at l0 = 0.1 m; a factor 2 fails)
+    assert abs(bottom["standing_pa"] / (1000 * G * f["inundation_depth"]) - 1) < 0.3
     assert f["impact_time"] <= bottom["impulsive_t"] <= f["impact_time"] + 0.5
     assert f["profiles"][0]["label"] == "impact + 1.0 s"
     assert len(f["profiles"][0]["z"]) == len(f["profiles"][0]["p"]) > 10
     assert set(f["gauges"]) == {"front", "x10", "x20", "offshore"}
+    d = read_probes(flume / "probes.h5")
+    # a_I: the offshore crest before the wall's reflection can come back the 30 m, at no more than
+    # sqrt(g (h + a)) = sqrt(9.81 * 1.45) = 3.8 m/s: after impact + 8 s, past the run's end at 14 s. So
+    # a_I is the record's maximum (simple-wave theory: 0.441 m, held to 15 % above)
     a = f["incident_amplitude"]
-    assert f["tanimoto"]["p1_pa"] == pytest.approx(2.2 * 1000 * G * a)
-    assert f["tanimoto"]["ratio"] == pytest.approx(bottom["design_pa"] / f["tanimoto"]["p1_pa"])
-    assert f["asakura"]["p0_pa"] == pytest.approx(3 * 1000 * G * f["inundation_depth"])
+    assert a == pytest.approx(float(d["eta"]["offshore"].max()), rel=1e-12)
+    # Tanimoto p1 = 2.2 rho g a_I: by hand 2.2 * 1000 * 9.81 * 0.441 = 9518 Pa for the theoretical crest
+    assert abs(f["tanimoto"]["p1_pa"] / 9518.0 - 1) < 0.15
+    assert f["tanimoto"]["p1_pa"] / a == pytest.approx(21582.0, rel=1e-6)     # 2.2 * 1000 * 9.81 Pa/m
+    # the 1/30 beach rises 1 m over its 30 m: the wall foot is at the still-water level, where
+    # Tanimoto's excess pressure is the whole bottom pressure
+    assert f["wall_foot"] == pytest.approx(1.0) and f["tanimoto"]["still_water_pa"] == 0.0
+    # Asakura h: the largest depth at the front gauge, 0.02 m before the wall, where the bed is
+    # 0.02 / 30 m below the still-water level; p0 = 3 rho g h = 29430 Pa/m * h
+    h = f["inundation_depth"]
+    assert h == pytest.approx(float(d["eta"]["front"].max()) + 0.02 / 30, abs=1e-9)
+    assert f["asakura"]["p0_pa"] / h == pytest.approx(29430.0, rel=1e-6)
     with h5py.File(flume / "probes.h5") as h:
         for k in ("mean", "band_min", "band_max", "median"):
             assert h[f"stabilized/bottom/{k}"].shape == h["time"].shape
@@ -69,8 +87,15 @@ def test_report_from_the_run(flume, tmp_path):
     r = mps_flume("report", flume, "--out", tmp_path / "rep")
     assert r.returncode == 0, r.stderr
     for name in ("fig04_bottom_pressure.png", "fig09_wave_heights.png", "fig10_profile.png",
-                 "fig11_profiles.png", "snapshot_impact.png", "report.md"):
-        assert (tmp_path / "rep" / name).stat().st_size > 1000
+                 "fig11_profiles.png", "snapshot_impact.png"):
+        check_png(tmp_path / "rep" / name)
+    # drawn with their data (a data line has far more pixels than its legend sample): fig04 the raw
+    # record and the impact line, fig10 the Tanimoto profile, the snapshot its wall
+    rep = tmp_path / "rep"
+    assert colour_pixels(rep / "fig04_bottom_pressure.png", RAW_GREY) > 1000
+    assert colour_pixels(rep / "fig04_bottom_pressure.png", TAB_RED) > 300
+    assert colour_pixels(rep / "fig10_profile.png", TAB_GREEN) > 300
+    assert colour_pixels(rep / "snapshot_impact.png", WALL_GREY) > 5000
     assert "Missing" not in (tmp_path / "rep" / "report.md").read_text()
 
 

@@ -14,9 +14,13 @@ def digits(value, given, places):
     return abs(value - given) <= 0.5 * 10.0 ** -places + 1e-12
 
 
-# --- Tanimoto, Tsuruya & Nakano (1984); reference notes: a_I = 0.1 m, h = 1 m ---
+# --- Tanimoto, Tsuruya & Nakano (1984): excess pressure p1 = 2.2 rho g a_I uniform below the still-water
+# line, falling linearly to 0 at the run-up eta* = 3 a_I above it, 0 higher up ---
 
 def test_tanimoto_hand_values():
+    # a_I = 0.1 m, h = 1 m, fresh water: p1 = 2.2 * 1000 * 9.81 * 0.1 = 2158.2 Pa; eta* = 0.3 m;
+    # halfway up (z = 0.15 m) p1 / 2 = 1079.1 Pa; force per metre = p1 h (rectangle below SWL)
+    # + p1 eta* / 2 (triangle above) = 2158.2 * (1 + 0.15) = 2481.93 N/m
     a, h = 0.1, 1.0
     p = F.tanimoto_profile([-1.0, -0.5, 0.0, 0.15, 0.3, 0.31, 2.0], a, RHO, G)
     assert digits(p[2], 2158.2, 1)                   # p1 = 2.2 rho g a_I
@@ -25,6 +29,18 @@ def test_tanimoto_hand_values():
     assert np.allclose(p[4:], 0, rtol=0, atol=1e-9)   # 0 at and above eta* = 0.30 m (3 * 0.1 rounds up)
     assert digits(F.tanimoto_runup(a), 0.30, 2)
     assert digits(F.tanimoto_force(a, h, RHO, G), 2481.9, 1)
+
+
+def test_tanimoto_hand_values_sea_water():
+    # a_I = 0.5 m in h = 4 m of sea water (rho = 1025): p1 = 2.2 * 1025 * 9.81 * 0.5 = 11060.775 Pa;
+    # eta* = 1.5 m; at z = 0.9 m, p1 (1 - 0.9 / 1.5) = 0.4 p1 = 4424.31 Pa; at z = 1.2 m, 0.2 p1 = 2212.155 Pa;
+    # force = p1 (4 + 1.5 / 2) = 4.75 p1 = 52538.68125 N/m
+    p = F.tanimoto_profile([-4.0, -0.01, 0.0, 0.9, 1.2, 1.5, 1.6], 0.5, 1025.0, 9.81)
+    np.testing.assert_allclose(p, [11060.775, 11060.775, 11060.775, 4424.31, 2212.155, 0.0, 0.0],
+                               rtol=1e-12, atol=1e-9)
+    assert F.tanimoto_runup(0.5) == pytest.approx(1.5, rel=1e-15)
+    assert F.tanimoto_force(0.5, 4.0, 1025.0, 9.81) == pytest.approx(52538.68125, rel=1e-12)
+    assert F.tanimoto_profile(0.3, 0.0).tolist() == 0.0                       # no wave, no excess
 
 
 def test_tanimoto_force_is_profile_integral():
@@ -79,7 +95,7 @@ def test_dispersion_solution_and_biesel_limits():
 
 def test_celerity_and_hydrostatic():
     assert digits(F.long_wave_celerity(1.0, 0.0), 3.132, 3)      # sqrt(g h), reference notes
-    assert F.long_wave_celerity(1.0, 0.44) == pytest.approx(math.sqrt(G * 1.44))
+    assert F.long_wave_celerity(1.0, 0.44) == pytest.approx(1.2 * 3.132091953, rel=1e-9)  # sqrt(1.44 g) = 1.2 sqrt(g)
     p = F.hydrostatic([0.0, 0.25, 1.0, 1.5], 1.0)
     assert p.tolist() == pytest.approx([9810.0, 7357.5, 0.0, 0.0])
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, DATA, mps_flume
+from dam_break_reference import impact_mean_pressure, martin_moyce_arrival, surge_stagnation_pressure
 from mps_petsc.output.hdf5 import read_probes
 from mps_petsc.post.validation import front_errors, hydrostatic_error, load_martin_moyce
 
@@ -51,7 +52,7 @@ MARTIN_MOYCE = load_martin_moyce(os.path.join(DATA, "martin_moyce_1952.csv"))
 def dam_break(tmp_path_factory):
     out = tmp_path_factory.mktemp("dam_break")
     r = mps_flume("run", os.path.join(CASES, "dam_break.toml"), "--out", out, "--overwrite",
-                  "--set", f"particles.l0={0.146 / 10}", "--end-time", "0.35")
+                  "--set", f"particles.l0={0.146 / 10}", "--end-time", "0.4")
     assert r.returncode == 0, r.stderr
     return out
 
@@ -72,5 +73,9 @@ def test_dam_break_wall_pressure_after_impact(dam_break):
     assert near.any() and (front >= 0.584 - 1e-9).any()
     first = np.argmax(near)
     assert np.all(p[:first] == 0.0)  # a dry wall reads 0
-    # the surge (about 2 m/s) hits the wall: rho u^2 / 2 is about 2 kPa
-    assert p[first:].max() > 2000.0
+    # the surge stops at the wall: its mean pressure over the first 0.1 s is the stagnation pressure
+    # rho U^2 / 2 of the front (2.77 kPa) to within -40 % / +50 % (the tip's depth and the run-up jet
+    # move it by a fraction; a factor 2 either way fails). Measured 2.27 kPa at a/10.
+    hit, mean = impact_mean_pressure(d)
+    assert abs(hit - martin_moyce_arrival()) < 0.025
+    assert 0.6 < mean / surge_stagnation_pressure() < 1.5, mean

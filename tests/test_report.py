@@ -1,10 +1,13 @@
 """post/report.py on synthetic run folders (h5py + json written here; no solver run)."""
 import json
+import os
 
 import h5py
 import numpy as np
 import pytest
 
+from figures import RAW_GREY, TAB_GREEN, WALL_GREY, check_png, colour_pixels
+from mps_petsc.post import report
 from mps_petsc.post.report import write_report, write_sweep_report
 
 RUN_FIGS = ["fig04_bottom_pressure.png", "fig09_wave_heights.png", "fig10_profile.png",
@@ -88,22 +91,39 @@ def make_run(d, case="flume_T10", flume=None, particles=True, stabilized=True):
     return d
 
 
-def _check_png(path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.image as mpimg
-    assert path.stat().st_size > 1000
-    img = mpimg.imread(path)
-    assert img.ndim == 3 and img.shape[0] > 100 and img.shape[1] > 100
+@pytest.fixture
+def drawn(monkeypatch):
+    """What the report drew, by figure file: per axes, its lines {label: (x, y, colour)}, the
+    single-point markers [(x, y, colour)], its scatter collections [(offsets, values)] and its title."""
+    figs = {}
+    save = report._save
+
+    def capture(fig, path):
+        axes = []
+        for ax in fig.axes:
+            lines, points = {}, []
+            for ln in ax.lines:
+                x, y = np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)
+                lines[ln.get_label()] = (x, y, ln.get_color())
+                if x.size == 1:
+                    points.append((float(x[0]), float(y[0]), ln.get_color()))
+            scatters = [(np.array(c.get_offsets()), None if c.get_array() is None else np.array(c.get_array()))
+                        for c in ax.collections if hasattr(c, "get_offsets")]
+            axes.append({"lines": lines, "points": points, "scatters": scatters, "title": ax.get_title()})
+        figs[os.path.basename(path)] = axes
+        save(fig, path)
+
+    monkeypatch.setattr(report, "_save", capture)
+    return figs
 
 
-def test_full_flume_report(tmp_path):
+def test_full_flume_report(tmp_path, drawn):
     run = make_run(tmp_path / "run", flume=_flume())
     out = tmp_path / "report"
     files = write_report(run, out)
     assert files == RUN_FIGS + ["report.md"]
     for name in RUN_FIGS:
-        _check_png(out / name)
+        check_png(out / name)
     md = (out / "report.md").read_text()
     for s in ("flume_T10", "123456", "40000", "5432.1", "11.200",
               "| bottom | 0.000 | 23.46 | 11.250 | 15.43 | 12.600 | 17.89 |",
@@ -113,6 +133,70 @@ def test_full_flume_report(tmp_path):
     for name in RUN_FIGS:
         assert f"]({name})" in md
     assert "Missing" not in md and "could not be drawn" not in md
+
+    with h5py.File(run / "probes.h5") as f:
+        t, raw = f["time"][:], f["pressure/bottom"][:]
+        median = f["stabilized/bottom/median"][:]
+        eta = {k: f[f"eta/{k}"][:] for k in GAUGES}
+
+    # fig04: the bottom probe's record and its stage-2 median in kPa, the impact and the peaks
+    ax = drawn["fig04_bottom_pressure.png"][0]
+    x, y, _ = ax["lines"]["raw MPS"]
+    np.testing.assert_array_equal(x, t)
+    np.testing.assert_allclose(y, raw / 1000, rtol=1e-12)
+    np.testing.assert_allclose(ax["lines"]["stage-2 median"][1], median / 1000, rtol=1e-12)
+    assert ax["lines"]["impact t = 11.20 s"][0].tolist() == [11.2, 11.2]
+    assert ax["lines"]["design 17.89 kPa"][1].tolist() == [17.89, 17.89]
+    assert (11.25, 23.456, "tab:red") in ax["points"] and (12.6, 15.432, "tab:green") in ax["points"]
+    assert colour_pixels(out / "fig04_bottom_pressure.png", RAW_GREY) > 1000   # the record, not a legend sample
+
+    # fig09: every gauge's record, and max eta against the distance from the wall
+    top, bottom = drawn["fig09_wave_heights.png"]
+    for name, d in GAUGES.items():
+        np.testing.assert_allclose(top["lines"][f"{name} ({d:g} m from the wall)"][1], eta[name], rtol=1e-12)
+    (d, m, _), = [v for k, v in bottom["lines"].items() if len(v[0]) == len(GAUGES)]
+    assert d.tolist() == [30.0, 20.0, 10.0, 0.02]
+    np.testing.assert_allclose(m, [0.35, 0.35 * (1 + 10 / 30), 0.35 * (1 + 20 / 30), 0.35 * (1 + 29.98 / 30)],
+                               atol=1e-4)
+
+    # fig10: the design-formula profiles worked out by hand. SWL 1.0 m, wall foot 0.8 m: z_SWL = 0.2 m.
+    # Tanimoto, a_I = 0.35 m: p1 = 2.2 * 1000 * 9.81 * 0.35 = 7553.7 Pa up to z_SWL, 0 at z_SWL + 3 a_I = 1.25 m.
+    # Hydrostatic: 1000 * 9.81 * 0.2 = 1962 Pa at the foot. Asakura-type, h = 0.42 m: 3 rho g h = 12360.6 Pa
+    # at the foot, 0 at 3h = 1.26 m; 2.2 rho g h = 9064.44 Pa, 0 at 0.924 m.
+    lines = drawn["fig10_profile.png"][0]["lines"]
+    tan = lines["Tanimoto, a_I = 0.350 m (p1 = 7.55 kPa)"]
+    np.testing.assert_allclose(tan[0], [7.5537, 7.5537, 0.0], atol=1e-9)
+    np.testing.assert_allclose(tan[1], [0.0, 0.2, 1.25], atol=1e-12)
+    np.testing.assert_allclose(lines["hydrostatic, still water 0.20 m"][0], [1.962, 0.0], atol=1e-9)
+    asa3, asa22 = lines["3 × hydrostatic of h = 0.420 m"], lines["2.2 × hydrostatic of h = 0.420 m"]
+    np.testing.assert_allclose(asa3[0], [12.3606, 0.0], atol=1e-9)
+    np.testing.assert_allclose(asa3[1], [0.0, 1.26], atol=1e-12)
+    np.testing.assert_allclose(asa22[0], [9.06444, 0.0], atol=1e-9)
+    np.testing.assert_allclose(asa22[1], [0.0, 0.924], atol=1e-12)
+    prof = _flume()["profiles"][0]                        # impact + 1.0 s, the one fig10 shows
+    mps = lines["MPS stage-2, impact + 1.0 s (t = 12.20 s)"]
+    np.testing.assert_allclose(mps[0], np.array(prof["p"]) / 1000, rtol=1e-12)
+    np.testing.assert_allclose(mps[1], prof["z"], rtol=1e-12)
+    assert colour_pixels(out / "fig10_profile.png", TAB_GREEN) > 300            # the Tanimoto line drawn
+
+    # fig11: the three profiles
+    assert sum(k.startswith("impact + ") for k in drawn["fig11_profiles.png"][0]["lines"]) == 3
+
+    # snapshot: the fluid within 3 m of the wall coloured by its pressure in kPa, at the snapshot
+    # nearest the impact (11.0 or 11.4 s, 0.2 s either side of 11.2 s); walls and dummies in grey
+    ax = drawn["snapshot_impact.png"][0]
+    when = 11.0 if "t = 11.000 s" in ax["title"] else 11.4
+    assert f"t = {when:.3f} s" in ax["title"]
+    (solid_xy, _), (fluid_xy, fluid_p) = ax["scatters"][:2]
+    with h5py.File(run / "particles.h5") as f:
+        g = [f["snapshots"][k] for k in sorted(f["snapshots"]) if f["snapshots"][k].attrs["time"] == when][0]
+        px, py, pp, kind = g["x"][:], g["y"][:], g["p"][:], g["kind"][:]
+    near = px >= 40.0 - 3.0 - 0.05
+    fl = near & (kind == 0)
+    np.testing.assert_allclose(fluid_xy, np.c_[px[fl], py[fl]], rtol=1e-12)
+    np.testing.assert_allclose(fluid_p, pp[fl] / 1000, rtol=1e-12)
+    assert len(solid_xy) == int((near & (kind != 0)).sum())
+    assert colour_pixels(out / "snapshot_impact.png", WALL_GREY) > 5000        # the wall block
 
 
 def test_report_without_impact_or_profiles(tmp_path):
@@ -126,7 +210,7 @@ def test_report_without_impact_or_profiles(tmp_path):
     assert "fig10_profile.png" not in files and "fig11_profiles.png" not in files
     for name in ("fig04_bottom_pressure.png", "fig09_wave_heights.png", "snapshot_impact.png"):
         assert name in files
-        _check_png(out / name)
+        check_png(out / name)
     md = (out / "report.md").read_text()
     assert "not reached" in md
     missing = md[md.index("## Missing"):]
@@ -143,7 +227,7 @@ def test_report_of_non_flume_run_without_particles(tmp_path):
     assert "flume summary" in md and "particles.h5" in md and "could not be drawn" not in md
 
 
-def test_sweep_report(tmp_path):
+def test_sweep_report(tmp_path, drawn):
     runs = tmp_path / "runs"
     for i, (T, slope, a) in enumerate([(10.0, "1/30", 0.3), (15.0, "1/30", 0.4), (10.0, "1/50", 0.5)]):
         make_run(runs / f"r{i}", case=f"flume_{i}", flume=_flume(T, slope, a), particles=False)
@@ -152,7 +236,7 @@ def test_sweep_report(tmp_path):
     files = write_sweep_report(runs, out)
     assert files == ["fig06_pressure_vs_offshore.png", "fig07_pressure_vs_front.png", "sweep.md"]
     for name in files[:2]:
-        _check_png(out / name)
+        check_png(out / name)
     md = (out / "sweep.md").read_text()
     table = [line for line in md.splitlines() if line.startswith("|")]
     assert len(table) == 2 + 3
@@ -161,6 +245,14 @@ def test_sweep_report(tmp_path):
     # sorted by slope (steepest first), then period; offshore max η = a here
     assert [row.split("|")[1].strip() for row in table[2:]] == ["r0", "r1", "r2"]
     assert "| r2 | 10.0 | 1/50 | 123456 | 0.500 |" in md
+    # fig06: each run's bottom design pressure (filled black) at its offshore max eta = a, beside the
+    # Tanimoto line p1 = 2.2 rho g a = 21.582 kPa per metre of a. The design pressures scale with a
+    # from 17.89 kPa at a = 0.35 m: 15.334, 20.446, 25.557 kPa at a = 0.3, 0.4, 0.5 m.
+    ax = drawn["fig06_pressure_vs_offshore.png"][0]
+    design = sorted((round(x, 6), round(y, 3)) for x, y, c in ax["points"] if c == "k")
+    assert design == [(0.3, 15.334), (0.4, 20.446), (0.5, 25.557)]
+    (x, y, _), = [v for v in ax["lines"].values() if v[2] == "tab:green"]
+    assert x[0] == 0.0 and y[0] == 0.0 and y[-1] / x[-1] == pytest.approx(21.582, rel=1e-12)
 
 
 @pytest.mark.parametrize("bad", ["{not json", json.dumps({"case": "x", "flume": None})])

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
+from dam_break_reference import impact_mean_pressure, martin_moyce_arrival, surge_stagnation_pressure
 from mps_petsc.output.hdf5 import read_probes
 
 RHO, G = 1000.0, 9.81
@@ -293,15 +294,21 @@ def impact(tmp_path_factory):
 
 
 def test_violent_impact_wall_pressure(impact):
-    """The surge hits the far wall at 0.28 s; the wall probe (0.02 m up) is finite throughout and, once
-    wet, its 0.1 s mean stays above half the pressure under the settled depth a/2."""
+    """The surge hits the far wall at 0.28 s; the wall probe (0.02 m up) is finite throughout, reads the
+    surge's stagnation pressure over the impact and, once wet, its 0.1 s mean stays above half the
+    pressure under the settled depth a/2."""
     d = read_probes(impact / "probes.h5")
     t, p, front = d["time"], d["pressure"]["wall"], d["front"]
     assert t.size == 2001 and np.isfinite(p).all() and np.isfinite(front).all()
     hit = t[np.argmax(front >= 4 * A - 1e-9)]
-    assert 0.2 < hit < 0.35
+    assert abs(hit - martin_moyce_arrival()) < 0.025       # 0.272 s from Martin & Moyce's front record
     assert np.all(p[front < 4 * A - 4 * A / 8] == 0.0)     # dry until the surge is within re of it
-    assert p.max() > 2000.0                        # rho u^2 / 2 at 2 m/s; measured 68 kPa (one sample)
+    # the impact itself, not its spikes (one sample reached 68 kPa): the mean over the first 0.1 s is
+    # the front's stagnation pressure rho U^2 / 2 = 2.77 kPa (Martin & Moyce's speed) within -40 %/+50 %;
+    # measured 2.89 kPa at a/8 (2.27 kPa at a/10, tests/test_physics.py)
+    arrival, impact_mean = impact_mean_pressure(d)
+    assert arrival == hit
+    assert 0.6 < impact_mean / surge_stagnation_pressure() < 1.5, impact_mean
     k = 200                                        # 0.1 s of rows
     mean = np.convolve(p, np.ones(k) / k, mode="valid")
     after = t[:mean.size] >= hit

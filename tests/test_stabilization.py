@@ -1,5 +1,6 @@
 """Two-stage pressure stabilization on synthetic records (dt = 0.002 s over 10 s, as in the brief from the
 reference notes) and the CSV front end."""
+import math
 import os
 import time as clock
 
@@ -79,12 +80,27 @@ def test_stage2_removes_what_the_average_leaves():
     assert left2 < 0.35 * left1              # ~4.5x less after stage 2
 
 
-def test_peak_attenuation_as_documented():
-    # MEDIAN_WINDOW docstring: a Gaussian of FWHM 0.15 s keeps 0.90 after stage 1 and 0.84 after both
-    g = np.exp(-4 * np.log(2) * ((T - 3) / 0.15) ** 2)
+def gauss_box_mean(offset, fwhm, width):
+    """Mean over [offset - width/2, offset + width/2] of a unit Gaussian of the given full width at half
+    maximum centred on 0: sqrt(pi/2) sigma / width * [erf((offset + width/2) / (sqrt 2 sigma)) - erf(...)]."""
+    sigma = fwhm / (2 * np.sqrt(2 * np.log(2)))
+    e = [math.erf((offset + s * width / 2) / (np.sqrt(2) * sigma)) for s in (1, -1)]
+    return np.sqrt(np.pi / 2) * sigma / width * (e[0] - e[1])
+
+
+@pytest.mark.parametrize("fwhm", [0.1, 0.15, 0.2, 0.3])
+def test_peak_attenuation_against_the_closed_form(fwhm):
+    """A Gaussian peak through both stages, against the closed form (not against a run of the code):
+    stage 1 at the crest is the Gaussian's mean over the 51-sample window (51 dt = 0.102 s); a running
+    median of a symmetric single peak over a centred window of width W returns the stage-1 value W/4
+    from the crest (half the window lies closer to the crest, where the curve is higher). The docstring
+    of MEDIAN_WINDOW quotes 0.72 / 0.84 / 0.91 / 0.96 for both stages at these widths."""
+    g = np.exp(-4 * np.log(2) * ((T - 3) / fwhm) ** 2)
     r = stabilize(T, g)
-    assert r["mean"].max() == pytest.approx(0.903, abs=0.005)
-    assert r["median"].max() == pytest.approx(0.844, abs=0.005)
+    w = (2 * round(AVERAGE_HALF_WIDTH / DT) + 1) * DT
+    assert r["mean"].max() == pytest.approx(gauss_box_mean(0.0, fwhm, w), abs=0.002)
+    assert r["median"].max() == pytest.approx(gauss_box_mean(MEDIAN_WINDOW / 4, fwhm, w), abs=0.008)
+    assert r["median"].max() == pytest.approx({0.1: 0.72, 0.15: 0.84, 0.2: 0.91, 0.3: 0.96}[fwhm], abs=0.01)
 
 
 # --- impact and split ---

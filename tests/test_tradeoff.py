@@ -7,6 +7,7 @@ import os
 import pytest
 
 from conftest import CASES, mps_flume
+from figures import check_png
 from mps_petsc.case import presets
 from mps_petsc.tools import tradeoff
 from mps_petsc.case.schema import load_case
@@ -69,7 +70,7 @@ def test_outputs_of_synthetic_rows(tmp_path):
     assert "| fast |" in md and "failed: step 40, t = 0.08 s: NaN" in md
     assert "fine (reference)" in md
     assert "Pareto front, fastest first: fast (5.0 s, 0.60 %); base (10.0 s, 0.40 %)" in md
-    assert (tmp_path / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    check_png(tmp_path / "pareto.png")
 
 
 def test_rows_vary_one_setting_at_a_time():
@@ -103,7 +104,7 @@ def test_mini_sweep_measures_both_references(tmp_path):
         assert r["wall_s"] > 0 and r["pstep_per_s_rank"] > 0 and r["ksp_mean"] >= 1
     assert "step" in blown["note"] and blown["hydro_err"] is None and blown["error"] is None
     assert "failed: step" in (tmp_path / "tradeoff.md").read_text()
-    assert (tmp_path / "pareto.png").exists()
+    check_png(tmp_path / "pareto.png")
 
 
 def test_tradeoff_bad_flags_are_one_line_errors(tmp_path, capsys):

@@ -53,9 +53,24 @@ def test_piston_follows_X_and_particles_are_conserved(piston_run):
             assert g["x"][:][fluid].min() > p.displacement(t)
 
 
-def test_piston_raises_a_wave(piston_run):
-    # shallow-water simple wave from the piston's peak speed: sqrt(g(h + eta)) = sqrt(gh) + u_p / 2
-    u_p, h, g = math.pi * S / T, 0.3, 9.81
-    crest = (math.sqrt(g * h) + u_p / 2) ** 2 / g - h  # 0.088 m; the 1 m tank reflects it early
-    eta = read_probes(piston_run / "probes.h5")["eta"]["centre"]
-    assert 0.5 * crest < eta.max() < 1.5 * crest
+def test_piston_raises_the_long_wave_amplitude(piston_run):
+    """Long-wave (shallow-water, linear) theory: the water at the piston face moves with it and the
+    wave carries that volume flux away at c = sqrt(g h), so u_p h = c a and a = h X'max / c.
+    h = 0.3 m, X'max = pi S / T = pi 0.15 / 1 = 0.471 m/s, c = sqrt(9.81 * 0.3) = 1.716 m/s:
+    a = 0.3 * 0.471 / 1.716 = 0.0824 m (the nonlinear simple wave gives 0.088 m, so theory itself
+    spans 7 %; kh = 1.37 at T = 1 s is not very long, and dispersion lowers a single hump). Held to
+    25 %: a factor-2 error in the wave fails. The crest is measured from the level the centre gauge
+    shows before the wave reaches it (the lattice settles by about l0/3 at the start).
+    Timing: the crest leaves with the peak piston speed at T/4 = 0.25 s from X = S/2 = 0.075 m and
+    crosses the 0.425 m to the centre at c: 0.25 + 0.425 / 1.716 = 0.50 s (at the simple wave's crest
+    speed c + 3/2 u_p it would be 0.43 s); the wave reflected at x = 1 m is back only at about 0.87 s."""
+    h, g = 0.3, 9.81
+    a = h * (math.pi * S / T) / math.sqrt(g * h)
+    assert a == pytest.approx(0.0824, abs=1e-4)
+    d = read_probes(piston_run / "probes.h5")
+    t, eta = d["time"], d["eta"]["centre"]
+    before = eta[(t >= 0.04) & (t <= 0.1)].mean()    # the front, leaving at c, reaches x = 0.5 m at 0.29 s
+    assert abs(before) < 0.5 * L0
+    k = int(np.argmax(eta))
+    assert abs((eta[k] - before) / a - 1) < 0.25, (eta[k], before, a)
+    assert 0.42 < t[k] < 0.58, t[k]

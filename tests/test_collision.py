@@ -20,14 +20,14 @@ from mps_petsc.particles import DUMMY, FLUID, WALL
 L0 = 0.02
 E = 0.2          # restitution
 DT = 1e-3
-DIST, WALL_DIST = 0.5 * L0, 0.8 * L0   # the case defaults, collision.distance and collision.wall_distance
+DIST, WALL_DIST = 0.5 * L0, 0.8 * L0   # collision.distance and the pmin scheme's collision.wall_distance
 
 
 def collide(x, y, u, v, kind, dist=DIST, wall_dist=WALL_DIST, e=E, dt=DT):
     x, y, u, v = (np.array(a, float) for a in (x, y, u, v))
     kind = np.array(kind, np.int8)
     ptr, idx = neighbor_list(x, y, x.size, L0)   # every pair within l0: more than either distance
-    kernels.collision(x, y, u, v, kind, x.size, ptr, idx, dist, wall_dist, e, dt)
+    kernels.collision(x, y, u, v, kind, x.size, ptr, idx, dist, wall_dist, e, dt, np.zeros((4, x.size)))
     return x, y, u, v
 
 

@@ -40,7 +40,7 @@ def sample(pr, pts):
     """pts: rows (x, y, p, kind)."""
     a = np.array(pts, float).reshape(-1, 4)
     parts = Particles({"x": a[:, 0], "y": a[:, 1], "p": a[:, 2], "kind": a[:, 3].astype(np.int8)})
-    return pr.sample(parts)
+    return pr.sample(parts)[:3]   # (pressure, eta, front); the wall force has its own tests
 
 
 # ---------------------------------------------------------------- pressure probes

@@ -114,7 +114,17 @@ def _check_name(name: str, what: str):
 
 
 # ---------------------------------------------------------------- probes
-class ProbeWriter:
+class _Closing:
+    """`with Writer(...) as w:` closes the file however the block ends."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class ProbeWriter(_Closing):
     """DIR/probes.h5: /time, /pressure/<name> (Pa), /eta/<name> (m), optional /front (m), optional
     /force/Fx (N/m) and /force/moment (N m/m) (the far wall's, measure/wall_force.py), resizable, chunked.
 
@@ -273,12 +283,6 @@ class ProbeWriter:
             self._f.close()
             self._f = None
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
 
 def probe_series(f):
     """Every series dataset of an open probes.h5 (time first), and their common length: a writer killed
@@ -318,7 +322,7 @@ def _xdmf_number_type(dtype: np.dtype) -> tuple[str, int]:
 _RESERVED = ("xyz", "connectivity")
 
 
-class SnapshotWriter:
+class SnapshotWriter(_Closing):
     """DIR/particles.h5 + DIR/particles.xdmf (ParaView: a temporal collection of Polyvertex grids).
 
     Layout: /snapshots/<NNNNNN>/{x, y, <fields>..., xyz (n,3), connectivity (n,)} with attrs time, step.
@@ -463,9 +467,3 @@ class SnapshotWriter:
         finally:
             self._f.close()
             self._f = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

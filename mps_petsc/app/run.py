@@ -22,14 +22,14 @@ def time_step_problem(case, path):
 
 
 def run(case, opts):
-    # PETSc's init order, the one place with imports inside a function: mpi4py starts MPI (not at the
-    # CLI's import: `check` and `--help` start neither MPI nor PETSc); then PETSc starts with the run's
-    # flags (solver/petsc.py), before the time loop's modules import PETSc at their top
-    from mpi4py import MPI
+    # PETSc's init order, the one place importing inside a function: MPI starts (not at the CLI's
+    # import: `check` and `--help` start neither MPI nor PETSc); then PETSc with the run's flags
+    # (solver/petsc.py), before the time loop's modules import PETSc
+    from ..parallel import comm as mpi
 
     from ..solver import petsc
-    comm = MPI.COMM_WORLD
-    why = budget.refusal(case, opts["case"], comm) or time_step_problem(case, opts["case"])
+    comm = mpi.world()
+    why = budget.refusal(case, opts["case"], comm, mpi.node_sums) or time_step_problem(case, opts["case"])
     if why:
         return error(why)
     petsc.start(opts["petsc"], comm)

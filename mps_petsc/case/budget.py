@@ -179,23 +179,18 @@ def refuse_ranks(case, path, ranks):
                         f"use at most {limit} (or a smaller particles.l0)")
 
 
-def refusal(case, path, comm):
+def refusal(case, path, comm, node_sums):
     """Why this run cannot start (too many ranks, or more memory than some node has), or None.
-    Collective: every rank gets the same answer; nothing is built."""
-    from mpi4py import MPI
+    Collective: every rank gets the same answer; nothing is built. node_sums: parallel.comm's (this
+    module starts no MPI: `check` imports it)."""
     size = comm.Get_size()
     try:
         refuse_ranks(case, path, size)
     except CaseError as e:
         return str(e)
-    node = comm.Split_type(MPI.COMM_TYPE_SHARED)
-    try:
-        est = memory(case, size)
-        mine = est["rank0"] if comm.Get_rank() == 0 else est["other"]
-        need = node.allreduce(mine)
-        here = (need, available_memory(), node.Get_size()) if node.Get_rank() == 0 else None
-    finally:
-        node.Free()
+    est = memory(case, size)
+    node = node_sums(comm, est["rank0"] if comm.Get_rank() == 0 else est["other"])
+    here = (node[0], available_memory(), node[1]) if node else None
     for need, available, ranks_here in filter(None, comm.allgather(here)):
         try:
             refuse_oversized(case, path, need, available, ranks_here)

@@ -9,10 +9,10 @@
 - wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py).
 """
 import numpy as np
-from mpi4py import MPI
 from numba import njit
 
 from ..mps.kernels import weight
+from ..parallel.comm import reduce_max_to_root, reduce_sum_to_root
 from ..particles import FLUID, DUMMY
 from .sensors import sensor_sums
 from .wall_force import WallForce
@@ -113,8 +113,7 @@ class Probes:
             face = np.zeros((2, self.px.size))
             sensor_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.half, self.vertical, self.l0, face)
             sums[:, self.sensor] = face[:, self.sensor]
-        total = np.zeros_like(sums) if self.comm.Get_rank() == 0 else None
-        self.comm.Reduce(sums, total, op=MPI.SUM, root=0)
+        total = reduce_sum_to_root(self.comm, sums)
 
         start, ys = _gauge_strips(x, y, kind, n, self.gx, self.l0)
         strips = self.comm.gather((start, ys), root=0) if self.gx.size else None
@@ -123,9 +122,8 @@ class Probes:
         if self.front:
             fluid = kind == FLUID
             local = np.array([x[fluid].max() + 0.5 * self.l0 if fluid.any() else -np.inf])
-            glob = np.zeros(1)
-            self.comm.Reduce(local, glob, op=MPI.MAX, root=0)
-            front = float(glob[0])
+            glob = reduce_max_to_root(self.comm, local)
+            front = float(glob[0]) if glob is not None else None
 
         force = self.wall_force.sample(parts) if self.wall_force else None
         if self.comm.Get_rank() != 0:

@@ -20,9 +20,9 @@ import time
 
 import h5py
 import numpy as np
-from mpi4py import MPI
 
 from .hdf5 import fsync_path, probe_series
+from ..parallel.comm import allreduce_max
 from ..particles import FIELDS, Particles
 
 NAME = "checkpoint.h5"
@@ -310,8 +310,7 @@ class Stopper:
         due = self.comm.Get_rank() == 0 and self.wall_every is not None and \
             time.monotonic() - self.last >= self.wall_every
         flags = np.array([self.signum, int(due)], np.int64)
-        glob = np.zeros(2, np.int64)
-        self.comm.Allreduce(flags, glob, op=MPI.MAX)
+        glob = allreduce_max(self.comm, flags)
         return int(glob[0]), bool(glob[1])
 
     def reset_wall(self):

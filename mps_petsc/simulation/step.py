@@ -12,18 +12,17 @@ from collections import defaultdict
 from contextlib import contextmanager
 
 import numpy as np
-from mpi4py import MPI
-from petsc4py import PETSc
 
 from ..mps import kernels
 from ..mps.source import hs, mixed
 from ..mps.surface import count as surface_count
 from ..mps.wall import support
 from ..case.budget import REBUILD_DISTANCE, halo_columns
+from ..parallel.comm import allreduce_max, allreduce_sum, node_size, world
 from ..parallel.slabs import Slabs, particle_work, slab_edges
 from ..mps.neighbors import NeighborSearch, neighbor_list
 from ..particles import DUMMY, FLUID, KIND_NAMES, Particles
-from ..solver.ppe import PressureSolver, SolveFailed, assemble
+from ..solver.ppe import INT_TYPE, PressureSolver, SolveFailed, assemble
 from ..mps.scratch import Scratch
 from ..measure.probes import Probes, _gauge_strips, _pressure_sums
 from ..measure.sensors import sensor_sums
@@ -47,9 +46,7 @@ def share_cores(comm):
     6x slower steps)."""
     import os
     import numba
-    node = comm.Split_type(MPI.COMM_TYPE_SHARED)
-    per_rank = max(1, (os.cpu_count() or 1) // node.Get_size())
-    node.Free()
+    per_rank = max(1, (os.cpu_count() or 1) // node_size(comm))
     bound = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else per_rank
     asked = numba.config.NUMBA_NUM_THREADS if "NUMBA_NUM_THREADS" in os.environ else 1
     numba.set_num_threads(max(1, min(per_rank, asked, bound)))
@@ -57,7 +54,7 @@ def share_cores(comm):
 
 
 class Simulation:
-    def __init__(self, case, comm=MPI.COMM_WORLD):
+    def __init__(self, case, comm=world()):
         self.case, self.comm = case, comm
         self.rank, self.size = comm.Get_rank(), comm.Get_size()
         self.threads = share_cores(comm)
@@ -301,7 +298,7 @@ class Simulation:
         lo = self.slabs.exscan(self.rows.size)
         self.row_range = (lo, lo + self.rows.size)  # this rank's PPE rows (and its diagonal block's columns)
         self.m_global = self.slabs.sum(self.rows.size)
-        self.col = np.full(P.size, -1, PETSc.IntType)
+        self.col = np.full(P.size, -1, INT_TYPE)
         self.col[self.rows] = lo + np.arange(self.rows.size)
         self.slabs.refresh(P, ("col",), extra={"col": self.col})
 
@@ -354,9 +351,7 @@ class Simulation:
 
     def collision_sums(self):
         """collision_dv summed over ranks (collective; a checkpoint stores it, rank 0 takes it back)."""
-        total = np.zeros(5)
-        self.comm.Allreduce(self.collision_dv, total, op=MPI.SUM)
-        return total
+        return allreduce_sum(self.comm, self.collision_dv)
 
     def collision_impulse(self):
         """Momentum the collision model took from the water over the run, N s per metre of width (each
@@ -377,8 +372,7 @@ class Simulation:
         flags, where = np.zeros(5), np.empty(3, np.int64)
         kernels.health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
                        self.dt, self.l0, flags, where)
-        glob = np.zeros(5)
-        self.comm.Allreduce(flags, glob, op=MPI.MAX)
+        glob = allreduce_max(self.comm, flags)
         self.moved = math.sqrt(glob[4])
         self.max_courant = max(self.max_courant, self.courant(glob[3]))
         self.last_speed = glob[3]
@@ -407,7 +401,7 @@ class Simulation:
     def _imbalance(self):
         """Work of the busiest rank over the mean work (1 is perfect balance)."""
         work = float(particle_work(self.parts.kind[:self.parts.n_owned]).sum())
-        return self.comm.allreduce(work, op=MPI.MAX) / (self.total_work / self.size)
+        return allreduce_max(self.comm, work) / (self.total_work / self.size)
 
     def rank_counts(self):
         """Owned particles of every rank by kind: {kind name: [count of rank 0, 1, ...]}."""
@@ -448,8 +442,7 @@ class Simulation:
     def phase_seconds(self):
         """Per-phase time, maximum over ranks."""
         local = np.array([self.timers[k] for k in PHASES])
-        glob = np.zeros_like(local)
-        self.comm.Allreduce(local, glob, op=MPI.MAX)
+        glob = allreduce_max(self.comm, local)
         return dict(zip(PHASES, glob.tolist()))
 
 
@@ -469,7 +462,7 @@ def warm_up():
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
-    col = np.arange(n, dtype=PETSc.IntType)
+    col = np.arange(n, dtype=INT_TYPE)
     solved = np.zeros(n, np.int8)
     kernels.unknowns(kind, nd, wet, 1.0, n, solved)
     rows = np.arange(n)

@@ -9,13 +9,14 @@ import shlex
 
 import numba
 import numpy as np
-from mpi4py import MPI
 from petsc4py import PETSc
 
 from ..mps import kernels
+from ..parallel.comm import any_true
 from ..case.presets import flag_values
 from ..mps.scratch import chunks, close_gaps
 
+INT_TYPE = PETSc.IntType
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
 
@@ -45,7 +46,7 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
     call: destroy the matrix first. `w_pair`: the weights at `re` of the pairs in idx order, when
     the density pass computed them. `parts`: chunks of rows, one per numba thread unless given."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
-    it = PETSc.IntType
+    it = INT_TYPE
     col = col.astype(it, copy=False)
     hi = np.iinfo(it).max if hi is None else hi
     bounds = chunks(rows.size, parts or numba.get_num_threads())
@@ -93,7 +94,7 @@ class PressureSolver:
         if len(blocks) == 3:
             indptr, cols, vals = blocks
             m = indptr.size - 1
-            it = PETSc.IntType
+            it = INT_TYPE
             A = PETSc.Mat().createAIJ(size=((m, n_global), (m, n_global)),
                                       csr=(indptr.astype(it), cols.astype(it), vals), comm=PETSc.COMM_WORLD)
         else:
@@ -110,8 +111,7 @@ class PressureSolver:
         try:
             b.setArray(rhs)
             p.setArray(guess)
-            changed = self.comm.allreduce(A.getSizes() != self._sizes, op=MPI.LOR)
-            if changed:
+            if any_true(self.comm, A.getSizes() != self._sizes):
                 # particles migrated: the row layout changed, which no PETSc PC can take in place;
                 # KSP create/destroy are collective, so all ranks decide together
                 if self._sizes is not None:

@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..app.errors import UsageError, error
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CASES = os.path.join(ROOT, "cases")
 MARTIN_MOYCE = os.path.join(ROOT, "tests", "data", "martin_moyce_1952.csv")
@@ -47,10 +49,6 @@ COLUMNS = ("scenario", "label") + SETTINGS + (
 PRIMARY = {"hydrostatic": ("|hydro_err|", "|wall force / (rho g h^2 / 2) - 1|"),
            "dam_break": ("front_z_err", "mean |Z - Z_MM| / Z_MM, T <= 3"),
            "flume": ("max |impulsive, standing vs finest|", "max |p / p_finest - 1| (bottom)")}
-
-
-class UsageError(Exception):
-    pass
 
 
 @dataclass
@@ -587,7 +585,6 @@ def parse(argv):
 
 
 def main(argv):
-    from ..app.cli import error
     try:
         opts = parse(argv)
         scenarios = quick_plan() if opts["quick"] else full_plan()

@@ -7,6 +7,7 @@ import pytest
 
 from conftest import DATA
 from mps_petsc.mps import kernels
+from mps_petsc.mps.gradient import pressure as gradient
 from mps_petsc.mps.neighbors import NeighborSearch, neighbor_list
 from mps_petsc.particles import FLUID
 
@@ -80,7 +81,7 @@ def test_gradient_of_linear_is_exact(pmin, re_l0):
     gx, gy = np.empty(x.size), np.empty(x.size)
     w_pair = np.empty(idx.size)   # the density pass keeps the pair weights the gradient uses
     kernels.number_density(x, y, kind, x.size, ptr, idx, re, np.empty(x.size), np.empty(x.size, np.int8), w_pair)
-    kernels.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair)
+    gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair)
     inner = interior(x, y, re)
     np.testing.assert_allclose(gx[inner], -1200.0, rtol=1e-9)
     np.testing.assert_allclose(gy[inner], 9810.0, rtol=1e-9)

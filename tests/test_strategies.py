@@ -6,7 +6,7 @@ from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.mps import kernels
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.mps.source import hs, mixed
-from mps_petsc.mps.surface import count as surface_count
+from mps_petsc.mps.surface import count as surface_count, density as surface_density
 from mps_petsc.particles import FLUID, WALL
 
 L0 = 0.02
@@ -131,7 +131,7 @@ def surface_rows(rule):
     if rule == "density 4 l0":
         n0, _ = kernels.lattice_constants(4.0, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
-        kernels.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
+        surface_density.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
     else:
         n0, _ = kernels.lattice_constants(2.1, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))

@@ -6,7 +6,7 @@ may be ghosts; it filters neighbours by its own radius. No MPI here.
 import numpy as np
 from numba import njit, prange
 
-from ..particles import FLUID, WALL, DUMMY
+from ..particles import FLUID, DUMMY
 
 DIM = 2
 
@@ -247,89 +247,6 @@ def _sort_row(cols, vals, a, b):
             t -= 1
         cols[t + 1] = cj
         vals[t + 1] = vj
-
-
-@njit(cache=True)
-def unknowns(kind, nd, wet, beta_n0, n_rows, solved):
-    """Which rows the PPE solves: fluid not on the free surface (n >= beta n0) and wetted walls."""
-    for i in range(n_rows):
-        solved[i] = (kind[i] == FLUID and nd[i] >= beta_n0) or (kind[i] == WALL and wet[i] == 1)
-
-
-@njit(cache=True)
-def ppe_source(rows, kind, solved, nd, n0, coef, p, rhs, guess):
-    """The PPE's rhs, coef (n* - n0)/n0 on solved rows and 0 on Dirichlet rows (on walls only
-    compression counts: a wetted wall's deficit is its dry side), and the guess: the last pressure
-    on solved rows."""
-    for r in range(rows.size):
-        i = rows[r]
-        if solved[i]:
-            excess = (nd[i] - n0) / n0
-            rhs[r] = coef * (max(excess, 0.0) if kind[i] == WALL else excess)
-            guess[r] = p[i]
-        else:
-            rhs[r] = 0.0
-            guess[r] = 0.0
-
-
-@njit(cache=True, parallel=True)
-def dummy_pressure(x, y, p, kind, n_rows, ptr, idx, rho, g):
-    """A dummy particle takes the pressure of its nearest wall particle, continued hydrostatically
-    to its own depth (p_w + rho g (y_w - y)), and 0 behind a dry wall. The outer layers then push
-    back on water as the wall does: with only the wall layer carrying pressure, a wide gradient
-    stencil sees no wall behind it, and squeezed water at a staircase bed slips between wall
-    particles into the dummies."""
-    for i in prange(n_rows):
-        if kind[i] != DUMMY:
-            continue
-        best = np.inf
-        val = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            if kind[j] != WALL:
-                continue
-            r2 = (x[j] - x[i]) ** 2 + (y[j] - y[i]) ** 2
-            if r2 < best:
-                best = r2
-                val = p[j] + rho * g * (y[j] - y[i]) if p[j] > 0.0 else 0.0
-        p[i] = max(val, 0.0)
-
-
-@njit(cache=True, parallel=True)
-def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_dummies, gx, gy, w_pair):
-    """<grad p>_i = (d/n0) sum_j (p_j - p^_i) r_ij w_ij / |r_ij|^2 over the fluid and wall neighbours,
-    and the dummies too when they carry pressure; p^_i = p_i (seed) or the minimum over i and those
-    neighbours (Koshizuka's stable form). One pass: sum p_j r w/r^2 and r w/r^2 apart, then
-    subtract p^_i times the second. w_pair: the density pass's weights (radius re) of these pairs."""
-    for i in prange(n_rows):
-        gx[i] = 0.0
-        gy[i] = 0.0
-        if kind[i] != FLUID:
-            continue
-        ph = p[i]
-        sx = 0.0
-        sy = 0.0
-        cx = 0.0
-        cy = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            if not with_dummies and kind[j] == DUMMY:
-                continue
-            rx = x[j] - x[i]
-            ry = y[j] - y[i]
-            w = w_pair[k]
-            if w == 0.0:
-                continue
-            if use_pmin and p[j] < ph:  # w > 0: within re
-                ph = p[j]
-            r2 = rx * rx + ry * ry
-            f = w / r2
-            sx += p[j] * f * rx
-            sy += p[j] * f * ry
-            cx += f * rx
-            cy += f * ry
-        gx[i] = DIM / n0 * (sx - ph * cx)
-        gy[i] = DIM / n0 * (sy - ph * cy)
 
 
 @njit(cache=True, parallel=True)

@@ -14,9 +14,10 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..mps import kernels
-from ..mps.source import hs, mixed
-from ..mps.surface import count as surface_count
-from ..mps.wall import support
+from ..mps.gradient import pressure as gradient
+from ..mps.source import density as density_source, hs, mixed
+from ..mps.surface import count as surface_count, density as surface_density
+from ..mps.wall import dummy, support
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..parallel.comm import allreduce_max, allreduce_sum, node_size, world
 from ..parallel.slabs import Slabs, particle_work, slab_edges
@@ -232,13 +233,13 @@ class Simulation:
             sl.refresh(P, ("p",))
         if self.case["mps"]["dummy_pressure"]:
             with self.phase("other"):
-                kernels.dummy_pressure(P.x, P.y, P.p, P.kind, n, ptr, idx, self.rho, self.g)
+                dummy.dummy_pressure(P.x, P.y, P.p, P.kind, n, ptr, idx, self.rho, self.g)
             with self.phase("halo"):
                 sl.refresh(P, ("p",))
         with self.phase("other"):
             gx, gy = np.empty(n), np.empty(n)
             grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
-            kernels.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
+            gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
                                       grad == "pmin", dum, gx, gy, self.w_pair)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
             self.t = landing if landing is not None else self.t + dt
@@ -317,7 +318,7 @@ class Simulation:
         solved = np.zeros(P.size, np.int8)
         m = self.case["mps"]
         if self.re_s == self.re_n and m["count_ratio"] == 0:
-            kernels.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+            surface_density.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
         else:
             ns = self.scratch.get("n_surface", n, np.float64)
             cnt = self.scratch.get("count_surface", n, np.int64)
@@ -335,7 +336,7 @@ class Simulation:
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
         src = self.case["mps"]["source"]
         if src == "density":
-            kernels.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
+            density_source.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
                                self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess)
         elif src == "mixed":
             div = self.scratch.get("div", self.rows.size, np.float64)
@@ -464,15 +465,15 @@ def warm_up():
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
     col = np.arange(n, dtype=INT_TYPE)
     solved = np.zeros(n, np.int8)
-    kernels.unknowns(kind, nd, wet, 1.0, n, solved)
+    surface_density.unknowns(kind, nd, wet, 1.0, n, solved)
     rows = np.arange(n)
     assemble(x, y, kind, rows, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
     assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
-    kernels.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
+    density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
     kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
-    kernels.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
+    dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
-    kernels.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
+    gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
     rows_div = np.empty(n)
     mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
     mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n))

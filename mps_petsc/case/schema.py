@@ -155,29 +155,29 @@ SCHEMA = {
         "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
         # Koshizuka's p_min form (stable) or the seed's p_i; the scheme sets it
-        "gradient":       Key(str, "pmin", OneOf("pmin", "seed")),
+        "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
-        "dummy_pressure": Key(bool, True),
+        "dummy_pressure": Key(bool, schemes.default("mps.dummy_pressure")),
         # free-surface rule: number density at surface_radius (l0; 0: re_density) under beta n0, and
         # (count_ratio > 0) fewer neighbours than count_ratio times the lattice's at that radius
         "surface_radius": Key(float, 0.0, Range(">= 0")),
         "count_ratio":    Key(float, 0.0, Range("[0, 1)")),
         # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)
-        "source":         Key(str, "density", OneOf("density", "mixed", "hs", "hs_ecs")),
+        "source":         Key(str, schemes.default("mps.source"), OneOf("density", "mixed", "hs", "hs_ecs")),
         "source_gamma":   Key(float, 0.01, Range("(0, 1]")),
         # the density source's relaxation coefficient (MPS-Basic uses 0.2); 1: the seed's
-        "relaxation":     Key(float, 0.2, Range("(0, 1]")),
+        "relaxation":     Key(float, schemes.default("mps.relaxation"), Range("(0, 1]")),
         # a wall row's source: as an interior row's ("full"), or scaled to the share of its
         # neighbourhood the PPE sees ("support": the dummies are outside it; mps/wall/support.py)
-        "wall_source":    Key(str, "support", OneOf("full", "support")),
+        "wall_source":    Key(str, schemes.default("mps.wall_source"), OneOf("full", "support")),
     },
     "collision": {
         "enabled":     Key(bool, True),
         "distance":    Key(float, 0.5, Range("(0, 1]")),      # units of l0
         # against wall and dummy particles, units of l0: a guard once the dummies carry pressure (the
         # pmin and seed schemes, whose dummies do not push, need 0.8 so water cannot slip between walls)
-        "wall_distance": Key(float, 0.5, Range("(0, 1]")),
+        "wall_distance": Key(float, schemes.default("collision.wall_distance"), Range("(0, 1]")),
         "restitution": Key(float, 0.2, Range("[0, 1]")),
     },
     "time": {

@@ -23,6 +23,11 @@ SCHEMES = {
 DEFAULT = "stabilized"
 
 
+def default(dotted):
+    """The default scheme's value of a key: the schema's default, so the two cannot drift apart."""
+    return SCHEMES[DEFAULT][dotted]
+
+
 def fill(raw):
     """Before validation: the scheme's keys where the raw case (file + --set) has none. An unknown
     scheme is left to the schema's message."""

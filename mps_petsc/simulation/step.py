@@ -347,7 +347,8 @@ class Simulation:
             hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
                                  self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
         if self.case["mps"]["wall_source"] == "support":
-            support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs)
+            support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs,
+                                      self.w_pair if self.re_l == self.re_n else np.zeros(0))
         return self.solver.matrix(blocks, self.m_global), rhs, guess
 
     def collision_sums(self):
@@ -481,7 +482,8 @@ def warm_up():
     cnt = np.zeros(n, np.int64)
     surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
     surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 1.0, 10.0, n, solved)
-    support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n))
+    support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n), np.zeros(0))
+    support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.21, np.ones(n), w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)
     sensor_sums(x, y, p, kind, n, np.array([0.5]), np.array([0.0]), np.array([0.1]), np.array([True]), 0.1,
                 np.zeros((2, 1)))

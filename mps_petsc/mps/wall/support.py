@@ -14,8 +14,10 @@ from ...particles import DUMMY, WALL
 
 
 @njit(cache=True, parallel=True)
-def scale_wall_source(x, y, kind, rows, solved, ptr, idx, re, rhs):
-    """rhs[r] *= sum_{fluid, wall} w / sum_all w at radius re, for solved wall rows."""
+def scale_wall_source(x, y, kind, rows, solved, ptr, idx, re, rhs, w_pair):
+    """rhs[r] *= sum_{fluid, wall} w / sum_all w at radius re, for solved wall rows. w_pair: the
+    density pass's pair weights when its radius is re (the default), else empty."""
+    reuse = w_pair.size > 0
     for r in prange(rows.size):
         i = rows[r]
         if kind[i] != WALL or not solved[i]:
@@ -24,7 +26,7 @@ def scale_wall_source(x, y, kind, rows, solved, ptr, idx, re, rhs):
         total = 0.0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
-            w = weight(_dist(x, y, i, j), re)
+            w = w_pair[k] if reuse else weight(_dist(x, y, i, j), re)
             total += w
             if kind[j] != DUMMY:
                 seen += w

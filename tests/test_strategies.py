@@ -6,7 +6,7 @@ from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.mps import kernels
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.mps.source import hs, mixed
-from mps_petsc.mps.surface import count as surface_count, density as surface_density
+from mps_petsc.mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from mps_petsc.particles import FLUID, WALL
 
 L0 = 0.02
@@ -132,6 +132,13 @@ def surface_rows(rule):
         n0, _ = kernels.lattice_constants(4.0, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         surface_density.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
+    elif rule == "asymmetry 2.1 l0":
+        n0, _ = kernels.lattice_constants(2.1, L0)
+        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+        asym = np.empty(n)
+        surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym)
+        surface_asymmetry.unknowns(kind, nd, asym, wet, n0, 0.97, 0.6 * surface_asymmetry.flat_asymmetry(2.1),
+                                   n, solved)
     else:
         n0, _ = kernels.lattice_constants(2.1, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
@@ -144,11 +151,38 @@ def surface_rows(rule):
     return int(np.sum(solved[mid] == 0)), y[mid][solved[mid] == 0]
 
 
-def test_settled_water_has_one_dirichlet_row_with_the_count_rule():
-    count, ys = surface_rows("count 2.1 l0")
+@pytest.mark.parametrize("rule", ["count 2.1 l0", "asymmetry 2.1 l0"])
+def test_settled_water_has_one_dirichlet_row(rule):
+    count, ys = surface_rows(rule)
     assert count == 1 and ys[0] == pytest.approx(9.5 * L0)
     # the seed's rule at 4 l0 puts three rows at p = 0 (what this strategy is for)
     assert surface_rows("density 4 l0")[0] == 3
+
+
+def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
+    """A block jittered by 0.1 l0 (n/n0 down to 0.92 at 2.1 l0 inside): the density test alone
+    flags part of the inside, the asymmetry rule none of it, and both flag the block's top row."""
+    x, y = lattice(20, 20, jitter=0.1, seed=3)
+    n = x.size
+    kind = np.full(n, FLUID, np.int8)
+    ptr, idx = neighbor_list(x, y, n, 2.1 * L0)
+    n0, _ = kernels.lattice_constants(2.1, L0)
+    nd, asym, wet = np.empty(n), np.empty(n), np.zeros(n, np.int8)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym)
+    solved = np.zeros(n, np.int8)
+    surface_asymmetry.unknowns(kind, nd, asym, wet, n0, 0.97, 0.6 * surface_asymmetry.flat_asymmetry(2.1), n, solved)
+    inside = inner(x, y, 2.1 * L0)
+    assert np.mean(nd[inside] < 0.97 * n0) > 0.1     # what the density test alone would set to p = 0
+    assert solved[inside].all()
+    top = np.flatnonzero(np.abs(y - 19.5 * L0) < 0.25 * L0 + 1e-12)
+    assert np.mean(solved[top] == 0) > 0.9
+
+
+def test_flat_surface_asymmetry_matches_a_hand_count():
+    # top row at 2.1 l0: below at 1 (w 1.1), two at sqrt 2 (w 0.485), one at 2 (w 0.05); n0 = 6.54
+    w1, w2, w3 = 1.1, 2.1 / np.sqrt(2) - 1, 0.05
+    hand = (w1 + 2 * w2 / np.sqrt(2) + w3) / (4 * (w1 + w2 + w3))
+    assert surface_asymmetry.flat_asymmetry(2.1) == pytest.approx(hand, rel=1e-12)
 
 
 def test_lattice_count_matches_the_lattice():

@@ -163,6 +163,9 @@ SCHEMA = {
         # (count_ratio > 0) fewer neighbours than count_ratio times the lattice's at that radius
         "surface_radius": Key(float, 0.0, Range(">= 0")),
         "count_ratio":    Key(float, 0.0, Range("[0, 1)")),
+        # (surface_asymmetry > 0) and its neighbours' asymmetry over that of a flat surface above
+        # surface_asymmetry, or n < 0.8 n0 (spray); mps/surface/asymmetry.py
+        "surface_asymmetry": Key(float, 0.0, Range("[0, 2)")),
         # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)
         "source":         Key(str, schemes.default("mps.source"), OneOf("density", "mixed", "hs", "hs_ecs")),
         "source_gamma":   Key(float, 0.01, Range("(0, 1]")),

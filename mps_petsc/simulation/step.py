@@ -16,7 +16,7 @@ import numpy as np
 from ..mps import kernels
 from ..mps.gradient import pressure as gradient
 from ..mps.source import density as density_source, hs, mixed
-from ..mps.surface import count as surface_count, density as surface_density
+from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import dummy, support
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..parallel.comm import allreduce_max, allreduce_sum, node_size, world
@@ -82,6 +82,7 @@ class Simulation:
         self.re_s = (m["surface_radius"] or m["re_density"]) * l0
         self.n0_s, _ = kernels.lattice_constants(self.re_s / l0, l0)
         self.count_min = m["count_ratio"] * kernels.lattice_count(self.re_s / l0)
+        self.asym_min = m["surface_asymmetry"] * surface_asymmetry.flat_asymmetry(self.re_s / l0)
 
         counts, ppe_rows = scene.column_counts()
         self.n_global = int(counts.sum())
@@ -317,7 +318,12 @@ class Simulation:
         kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
         solved = np.zeros(P.size, np.int8)
         m = self.case["mps"]
-        if self.re_s == self.re_n and m["count_ratio"] == 0:
+        if m["surface_asymmetry"] > 0:
+            ns = self.scratch.get("n_surface", n, np.float64)
+            asym = self.scratch.get("asym_surface", n, np.float64)
+            surface_asymmetry.density_asymmetry(P.x, P.y, n, ptr, idx, self.re_s, self.n0_s, ns, asym)
+            surface_asymmetry.unknowns(P.kind, ns, asym, wet, self.n0_s, self.beta, self.asym_min, n, solved)
+        elif self.re_s == self.re_n and m["count_ratio"] == 0:
             surface_density.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
         else:
             ns = self.scratch.get("n_surface", n, np.float64)
@@ -482,6 +488,9 @@ def warm_up():
     cnt = np.zeros(n, np.int64)
     surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
     surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 1.0, 10.0, n, solved)
+    asym = np.zeros(n)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym)
+    surface_asymmetry.unknowns(kind, nd, asym, wet, 1.0, 0.97, 0.5, n, solved)
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n), np.zeros(0))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.21, np.ones(n), w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)

@@ -33,6 +33,8 @@ from ..case.schema import CaseError, load_case
 from ..post.report import write_report, write_sweep_report
 from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
 from ..tools import tradeoff
+from ..post.buffer import DEFAULTS as PAD_DEFAULTS
+from .buffer import run_buffer
 from .check import check_report
 from .errors import UsageError, error, is_rank0
 from .run import run
@@ -193,6 +195,17 @@ def build_parser():
                    help="the impulsive peak is looked for this long after the impact (s; default %(default)g)")
     p.add_argument("--threshold", type=_number_type(), metavar="PA",
                    help="impact threshold (Pa; default 5%% of the median's rise, at least 1 Pa)")
+    p = command("buffer", "the wall force of a run through rubber pads of given thicknesses: the load "
+                          "the frame receives (a buffered wall)", needs={"DIR": "a run folder is needed"})
+    p.add_argument("case", metavar="DIR", help="a run's --out folder (its case had probes.wall_force = true)")
+    p.add_argument("--pad-thickness", type=_number_type(), nargs="+", default=[2e-3, 5e-3, 10e-3], metavar="M",
+                   help="pad thicknesses (m; default 0.002 0.005 0.01)")
+    for key, unit in (("face_mass", "kg per m^2 of wall face"), ("pad_size", "m, side of a square pad"),
+                      ("hardness", "Shore A"), ("area_ratio", "the pads' share of the face area"),
+                      ("damping", "fraction of critical")):
+        p.add_argument("--" + key.replace("_", "-"), type=_number_type(), default=PAD_DEFAULTS[key], metavar="X",
+                       help=f"{unit} (default %(default)g)")
+    p.add_argument("--out", metavar="DIR", help="where the results go (default DIR/buffer)")
     tradeoff_usage, tradeoff_about = tradeoff.__doc__.split("\n\n", 2)[1:]
     command("tradeoff", "what each cost-saving setting does to the answer (a sweep of runs)",
             usage=tradeoff_usage.strip(), epilog=tradeoff_about)
@@ -241,6 +254,8 @@ def main(argv=None):
             return report(opts)
         if opts["cmd"] == "stabilize":
             return stabilize(opts)
+        if opts["cmd"] == "buffer":
+            return run_buffer(opts)
         case = load_case(opts["case"], opts["set"])
         if opts["cmd"] == "check":
             text = check_report(case, opts["case"])

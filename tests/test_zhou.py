@@ -13,9 +13,11 @@ from mps_petsc.tools import zhou
 @pytest.fixture(scope="module")
 def figures(tmp_path_factory):
     out = tmp_path_factory.mktemp("zhou")
+    # rtol 1e-10: at the default 1e-8 the breaking flow's figures follow the solver's rounding (first
+    # peak 0.58 or 0.43 rho g H with two AMG settings; 0.787 and 0.785 at 1e-10; docs/performance.md)
     r = mps_flume("run", os.path.join(CASES, "zhou_1999.toml"), "--out", out, "--overwrite",
                   "--set", "particles.l0=0.03", "--set", "mps.scheme=stabilized",
-                  "--progress-every", "0")
+                  "--progress-every", "0", "-ksp_rtol", "1e-10")
     assert r.returncode == 0, r.stderr
     ref = zhou.experiment(os.path.join(DATA, "zhou_1999"))
     return zhou.figures(*zhou.run_records(read_probes(os.path.join(out, "probes.h5"))), ref=ref), \

@@ -17,6 +17,13 @@ from ..case.presets import flag_values
 from ..mps.scratch import chunks, close_gaps
 
 INT_TYPE = PETSc.IntType
+# BoomerAMG for the MPS pressure matrix, measured on the seed flume (74,175 particles, 1 rank, from
+# rest; docs/performance.md): HMIS coarsening with ext+i interpolation (P_max 4), strong threshold 0.5
+# and one level of aggressive coarsening take 0.61 of the solve time of hypre's defaults, at 8.3 CG
+# iterations a step against 5.4. Any -pc_hypre_boomeramg_* flag overrides its key.
+BOOMERAMG = {"pc_hypre_boomeramg_coarsen_type": "HMIS", "pc_hypre_boomeramg_interp_type": "ext+i",
+             "pc_hypre_boomeramg_P_max": "4", "pc_hypre_boomeramg_strong_threshold": "0.5",
+             "pc_hypre_boomeramg_agg_nl": "1"}
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
 
@@ -83,6 +90,14 @@ class PressureSolver:
         ksp.setTolerances(rtol=1e-8)
         ksp.setInitialGuessNonzero(True)  # warm start from the previous pressure
         ksp.setFromOptions()
+        pc = ksp.getPC()
+        if pc.getType() == PETSc.PC.Type.HYPRE and pc.getHYPREType() == "boomeramg":
+            opts = PETSc.Options()
+            fresh = {k: v for k, v in BOOMERAMG.items() if not opts.hasName(k)}
+            for k, v in fresh.items():
+                opts.setValue(k, v)
+            if fresh:
+                pc.setFromOptions()   # hypre reads its options here; a flag the user gave stays theirs
         return ksp
 
     def describe(self):

@@ -136,9 +136,10 @@ def test_adaptive_dt_keeps_the_courant_number(adaptive_dam, dt):
     assert 0.18 <= s["max_courant"] <= 0.2 * COURANT_MARGIN     # it follows the target, not time.dt
     assert s["end_time"] == pytest.approx(1.0, abs=1e-12)
     # C = 0.2 at the surge's 3.5 m/s is a 1.0 ms step (split to land on the probe rows: down to 0.86 ms);
-    # on average the surge is slower; the floor is 1e-3 time.dt
+    # on average the surge is slower. The floor (1e-3 time.dt, 1 ms at time.dt = 1 s) bounds the step
+    # the Courant number asks for, before that split; a run whose step falls under it stops
     assert 0.5 * 0.2 * (A / 8) / 3.6 < s["dt_min"] and s["dt_mean"] < 0.2 * (A / 8) / 1.0
-    assert s["dt_min"] > 1e-3 * float(dt)
+    assert s["status"] == "ok"
 
 
 def test_adaptive_dt_probe_rows_are_uniform(adaptive_dam):

@@ -1,4 +1,5 @@
-"""The piston wavemaker: exact prescribed motion, particles conserved, water pushed ahead of it."""
+"""The piston wavemakers: exact prescribed motion (single stroke, regular, Goring's solitary), particles
+conserved, water pushed ahead of it."""
 import math
 import os
 
@@ -8,7 +9,8 @@ import pytest
 
 from conftest import CASES, mps_flume
 from mps_petsc.output.hdf5 import read_probes
-from mps_petsc.scene.wavemaker import Piston
+from mps_petsc.case.schema import CaseError, load_case
+from mps_petsc.scene.wavemaker import Piston, Regular, Solitary
 
 S, T, L0 = 0.15, 1.0, 0.025
 
@@ -23,6 +25,47 @@ def test_displacement_and_velocity():
     np.testing.assert_allclose(p.velocity(t), fd, rtol=1e-6, atol=1e-9)
     assert p.peak_speed == pytest.approx(math.pi * 4.0 / 10.0)
     assert p.velocity(2.5) == pytest.approx(p.peak_speed)
+
+
+def test_regular_motion_ramps_to_full_strokes_and_stays_ahead_of_rest():
+    w = Regular(0.2, 2.0, 2.0)
+    t = np.linspace(0.0, 20.0, 20001)
+    x = w.displacement(t)
+    assert x.min() >= -1e-15                       # never behind the rest position (no bed behind it)
+    assert x[t > 4.0].max() == pytest.approx(0.2, rel=1e-6) and x[t > 4.0].min() == pytest.approx(0.0, abs=1e-9)
+    assert x[t < 2.0].max() < 0.1                  # growing during the ramp
+    h = 1e-6
+    tt = np.linspace(0.01, 19.9, 300)
+    fd = (w.displacement(tt + h) - w.displacement(tt - h)) / (2 * h)
+    np.testing.assert_allclose(w.velocity(tt), fd, rtol=1e-5, atol=1e-8)
+
+
+def test_goring_piston_displaces_the_solitary_wave_volume():
+    """Goring (1978): the stroke S = 4 sqrt(H h / 3) times h is the wave's volume 2 H / k, the piston
+    moves at c H / (h + H) as the crest leaves it, and dX/dt = c eta / (h + eta) along the path."""
+    H, h, g = 0.08, 0.4, 9.81
+    w = Solitary(H, h, g)
+    k, c = math.sqrt(3 * H / (4 * h ** 3)), math.sqrt(g * (h + H))
+    assert w.stroke * h == pytest.approx(2 * H / k, rel=1e-12)
+    assert w.displacement(w.duration) == pytest.approx(w.stroke, rel=0.005)
+    assert w.peak_speed == pytest.approx(c * H / (h + H), rel=1e-4)
+    t = np.linspace(0.05, w.duration - 0.05, 40)
+    x = w.displacement(t)
+    eta = H / np.cosh(k * (c * (t - w.duration / 2) - (x - w.stroke / 2))) ** 2
+    np.testing.assert_allclose(w.velocity(t), c * eta / (h + eta), rtol=1e-3)
+
+
+def test_solitary_needs_a_flume_and_a_height_that_does_not_break(tmp_path):
+    flume = tmp_path / "f.toml"
+    flume.write_text('[case]\nname = "f"\n[scene]\nkind = "flume"\nlength = 6.0\ndepth = 0.4\n'
+                     'flat_length = 6.0\nwall_height = 0.6\npiston_height = 0.8\n[particles]\nl0 = 0.02\n'
+                     '[wavemaker]\nkind = "solitary"\nheight = 0.08\n[time]\ndt = 0.002\nend = 1.0\n')
+    assert load_case(flume)["wavemaker"]["height"] == 0.08
+    with pytest.raises(CaseError, match=r"wavemaker\.height"):
+        load_case(flume, ["wavemaker.height=0.3"])
+    tank = os.path.join(CASES, "hydrostatic.toml")
+    with pytest.raises(CaseError, match=r"wavemaker\.kind: 'solitary' needs scene kind 'flume'"):
+        load_case(tank, ["wavemaker.kind=solitary", "wavemaker.height=0.05"])
 
 
 @pytest.fixture(scope="module")

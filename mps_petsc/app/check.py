@@ -43,8 +43,7 @@ def check_report(case, path):
         f"  density    re = {m['re_density']:g} l0: n0 = {f['n0']:.6g}, lambda = {f['lambda'] / l0**2:.6g} l0^2",
         f"  laplacian  re = {m['re_laplacian']:g} l0: n0 = {f['n0_laplacian']:.6g}, "
         f"lambda = {f['lambda_laplacian'] / l0**2:.6g} l0^2",
-        *([f"  piston     stroke {case['wavemaker']['stroke']:g} m, period {case['wavemaker']['period']:g} s: "
-           f"{f['moving']} wall particles move"] if f["moving"] else []),
+        *([f"  piston     {_wavemaker(case['wavemaker'])}: {f['moving']} wall particles move"] if f["moving"] else []),
         f"  probes     {len(case['probes']['pressure']) + len(extra_p)} pressure, "
         f"{len(case['probes']['gauge']) + len(extra_g)} gauges" + (", front" if case["probes"]["front"] else ""),
         *([f"  preset     {describe(case['case']['preset'])}; solver.options {case['solver']['options']!r}"]
@@ -57,3 +56,10 @@ def check_report(case, path):
                                             "  WARNING: above the limit" if f["courant"] > t["courant_max"] else ""),
     ]
     return "\n".join(lines)
+
+
+def _wavemaker(w):
+    if w["kind"] == "solitary":
+        return f"solitary wave of height {w['height']:g} m (Goring)"
+    what = f"stroke {w['stroke']:g} m, period {w['period']:g} s"
+    return what + (f", regular, ramped over {w['ramp']:g} periods" if w["kind"] == "regular" else "")

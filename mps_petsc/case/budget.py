@@ -70,11 +70,11 @@ def counts(case):
     else:
         nx = _round(s["length"] / l0)
         length = nx * l0
-        foot = (length - s["flat_length"]) / s["slope"]
+        foot = max((length - s["flat_length"]) / s["slope"], 0.0)
         n_piston = _ceil(s["piston_height"] / l0 - 1e-9)
         n_top = _ceil((foot + s["wall_height"]) / l0 - 1e-9)
         rows = _ceil(max(s["piston_height"], foot + s["wall_height"]) / l0 - 1e-9) + L
-        beach = min(length - s["flat_length"], s["depth"] * s["slope"])
+        beach = max(min(length - s["flat_length"], s["depth"] * s["slope"]), 0.0)
         area = s["depth"] * beach - beach * beach / (2 * s["slope"])
         fluid = min(_ceil(s["flat_length"] / l0 - 0.5), nx) * _ceil(s["depth"] / l0 - 0.5) + area / l0 / l0
 

@@ -199,10 +199,14 @@ SCHEMA = {
         "pc_reuse": Key(int, 1, Range(">= 1")),
     },
     "wavemaker": {
-        # the left wall as a piston: X(t) = (S/2)(1 - cos 2 pi t / T) for 0 <= t <= T, then at rest
-        "kind":   Key(str, "none", OneOf("none", "piston")),
+        # the left wall as a piston (scene/wavemaker.py): "piston" X(t) = (S/2)(1 - cos 2 pi t / T) for
+        # 0 <= t <= T, then at rest; "regular" the same motion repeated, ramped over `ramp` periods;
+        # "solitary" Goring's (1978) motion for a solitary wave of height H = `height`
+        "kind":   Key(str, "none", OneOf("none", "piston", "regular", "solitary")),
         "stroke": Key(float, 0.0, Range(">= 0")),     # S, m (peak excursion)
         "period": Key(float, 10.0, POSITIVE),         # T, s
+        "ramp":   Key(float, 2.0, Range(">= 0")),     # regular: periods over which the motion grows
+        "height": Key(float, 0.0, Range(">= 0")),     # solitary: H, m
     },
     "stabilization": {
         # the seed's two stages on each wall probe (flume runs): centred average +-half_width, then a
@@ -356,7 +360,7 @@ FITS = [
     ("tank",      "wall_height", ">=", "depth"),
     ("dam_break", "tank_width",  ">",  "column_width"),
     ("dam_break", "wall_height", ">=", "column_height"),
-    ("flume",     "length",      ">",  "flat_length"),
+    ("flume",     "length",      ">=", "flat_length"),   # equal: a flat bed to the wall, no beach
     ("flume",     "piston_height", ">", "depth"),
 ]
 
@@ -427,11 +431,18 @@ def _front_needs_dam_break(case):
 
 def _piston_fits(case):
     w = case["wavemaker"]
-    if w["kind"] != "piston":
+    if w["kind"] == "none":
         return
-    if w["stroke"] <= 0:
-        _fail("wavemaker.stroke", f"must be > 0 for a piston, got {w['stroke']!r}")
     scene = case["scene"]
+    if w["kind"] == "solitary":
+        if scene["kind"] != "flume":
+            _fail("wavemaker.kind", f"'solitary' needs scene kind 'flume' (its depth), not {scene['kind']!r}")
+        if not 0 < w["height"] <= 0.6 * scene["depth"]:
+            _fail("wavemaker.height", f"a solitary wave needs 0 < H <= 0.6 scene.depth "
+                                      f"({0.6 * scene['depth']:.4g} m; higher ones break), got {w['height']!r}")
+        w = {**w, "stroke": 4 * math.sqrt(w["height"] * scene["depth"] / 3)}   # Goring's stroke
+    elif w["stroke"] <= 0:
+        _fail("wavemaker.stroke", f"must be > 0 for a piston, got {w['stroke']!r}")
     if scene["kind"] == "flume" and w["stroke"] > scene["flat_length"]:
         _fail("wavemaker.stroke", f"the piston would cut into the beach: stroke {w['stroke']!r} m "
                                   f"beyond the {scene['flat_length']!r} m flat bed (scene.flat_length)")
@@ -542,4 +553,4 @@ def domain_box(case):
 
 def wall_foot(scene):
     """Bed height at the wall of a flume: the beach rises from the end of the flat bed."""
-    return (scene["length"] - scene["flat_length"]) / scene["slope"]
+    return max((scene["length"] - scene["flat_length"]) / scene["slope"], 0.0)

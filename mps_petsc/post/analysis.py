@@ -35,8 +35,11 @@ def analyze(probes_path, scene, case, pressure_info, gauge_info):
            "slope": f"1/{scene.slope:g}", "l0": scene.l0, "impact_time": None, "probes": {},
            "profiles": [], "gauges": {}, "incident_amplitude": None, "inundation_depth": None,
            "tanimoto": None, "asakura": None}
-    if case["wavemaker"]["kind"] == "piston":
-        out.update(period=case["wavemaker"]["period"], stroke=case["wavemaker"]["stroke"])
+    w = case["wavemaker"]
+    if w["kind"] in ("piston", "regular"):
+        out.update(period=w["period"], stroke=w["stroke"])
+    elif w["kind"] == "solitary":
+        out.update(solitary_height=w["height"])
     if t.size < 3:
         return out
     medians = {}

@@ -539,7 +539,8 @@ def _report_md(run, figures):
             ["inundation depth h (m)", _fmt(fl.get("inundation_depth"), 3)],
             ["Tanimoto p1 = 2.2 ρ g a_I (kPa)", _kpa(tn.get("p1_pa"))],
             ["Tanimoto run-up 3 a_I (m)", _fmt(tn.get("runup_m"), 3)],
-            ["ratio design bottom / Tanimoto p1", _fmt(tn.get("ratio"), 2)],
+            ["still-water pressure at the wall foot (kPa)", _kpa(tn.get("still_water_pa"))],
+            ["ratio (design bottom − still-water pressure at the foot) / Tanimoto p1", _fmt(tn.get("ratio"), 2)],
             ["Asakura p0 (kPa)", _kpa(asa.get("p0_pa"))],
             ["ratio design bottom / Asakura p0", _fmt(asa.get("ratio"), 2)],
         ])

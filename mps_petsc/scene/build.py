@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from .wavemaker import make_wavemaker
 from ..particles import DUMMY, FLUID, PISTON, STATIC, WALL
 
 
@@ -122,13 +123,12 @@ class TankScene(LatticeScene):
         self.row_range = (-self.layers, self.nwall)
         self.width, self.fluid_width, self.fluid_height = self.nx * l0, self.nfx * l0, self.nfy * l0
         self.box = (0.0, self.width, 0.0, self.nwall * l0)
-        self.piston = case["wavemaker"]["kind"] == "piston"
+        self.piston = case["wavemaker"]["kind"] != "none"
         self.expected_speed = math.sqrt(2.0 * case["physics"]["g"] * self.fluid_height)
         if s["kind"] == "tank":  # still water: the start-up transient, a fall of about one l0
             self.expected_speed = math.sqrt(case["physics"]["g"] * l0)
         if self.piston:
-            w = case["wavemaker"]
-            self.expected_speed = max(self.expected_speed, math.pi * w["stroke"] / w["period"])
+            self.expected_speed = max(self.expected_speed, make_wavemaker(case).peak_speed)
 
     def bed_height(self, x):
         return np.zeros_like(np.asarray(x, float))
@@ -162,7 +162,8 @@ class FlumeScene(LatticeScene):
         self.length, self.depth, self.flat, self.slope = s["length"], s["depth"], s["flat_length"], s["slope"]
         self.nx = round(self.length / l0)
         self.length = self.nx * l0
-        self.wall_foot = (self.length - self.flat) / self.slope
+        # flat_length = length: a flat bed to the wall (length rounded to the lattice may fall short of it)
+        self.wall_foot = max((self.length - self.flat) / self.slope, 0.0)
         self.still_water = self.depth
         self.layers = L = self._layers(case)
         top = max(s["piston_height"], self.wall_foot + s["wall_height"])
@@ -171,7 +172,7 @@ class FlumeScene(LatticeScene):
         self.box = (0.0, self.length, 0.0, top)
         self.n_piston = math.ceil(s["piston_height"] / l0 - 1e-9)
         self.n_wall_top = math.ceil((self.wall_foot + s["wall_height"]) / l0 - 1e-9)
-        self.piston = case["wavemaker"]["kind"] == "piston"
+        self.piston = case["wavemaker"]["kind"] != "none"
         self.expected_speed = math.sqrt(case["physics"]["g"] * self.depth)  # long-wave celerity
         self.spacing = s["probe_spacing"] or 2 * l0
         self.wall_height = s["wall_height"]
@@ -205,8 +206,10 @@ class FlumeScene(LatticeScene):
         return self.length, self.wall_foot
 
     def describe(self):
-        return (f"flume {self.length:g} m, depth {self.depth:g} m, flat {self.flat:g} m then 1/{self.slope:g} "
-                f"to the wall foot at {self.wall_foot:.4g} m ({'dry' if self.wall_foot >= self.depth else 'wet'} "
+        bed = (f"flat {self.flat:g} m then 1/{self.slope:g} to the wall foot at {self.wall_foot:.4g} m"
+               if self.wall_foot > 0 else "the bed flat to the wall")
+        return (f"flume {self.length:g} m, depth {self.depth:g} m, {bed} "
+                f"({'dry' if self.wall_foot >= self.depth else 'wet'} "
                 f"wall, {max(self.depth - self.wall_foot, 0):.3g} m of still water at it)")
 
 

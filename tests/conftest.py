@@ -9,9 +9,12 @@ petsc4py.init([sys.argv[0]])
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.path.join(ROOT, "tests", "data")
-CASES = os.path.join(ROOT, "cases")
-
 import subprocess
+
+from mps_petsc import data
+
+CASES = data.path("cases")              # the package data the tools use too
+REFERENCE = data.path()                  # experiment records (mps_petsc/data)
 
 VENV_BIN = os.path.join(ROOT, ".venv", "bin")
 MPS = [os.path.join(VENV_BIN, "mps-flume")] if os.path.exists(os.path.join(VENV_BIN, "mps-flume")) \

@@ -1,16 +1,16 @@
 """Independent numbers for the dam break's impact on the far wall (the Martin & Moyce column, a = 0.146 m
-wide, 2a high, far wall at 4a), from the experiment's front record (tests/data), not from any run."""
+wide, 2a high, far wall at 4a), from the experiment's front record (mps_petsc/data), not from any run."""
 import os
 
 import numpy as np
 import pytest
 
-from conftest import DATA
+from conftest import REFERENCE
 from mps_petsc.post.validation import load_martin_moyce
 
 RHO, G = 1000.0, 9.81
 A = 0.146
-MARTIN_MOYCE = load_martin_moyce(os.path.join(DATA, "martin_moyce_1952.csv"))
+MARTIN_MOYCE = load_martin_moyce(os.path.join(REFERENCE, "martin_moyce_1952.csv"))
 
 
 def martin_moyce_arrival(a=A):

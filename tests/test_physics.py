@@ -6,7 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
-from conftest import CASES, DATA, mps_flume
+from conftest import CASES, REFERENCE, mps_flume
 from dam_break_reference import impact_mean_pressure, martin_moyce_arrival, surge_stagnation_pressure
 from mps_petsc.output.hdf5 import read_probes
 from mps_petsc.post.validation import front_errors, hydrostatic_error, load_martin_moyce
@@ -52,7 +52,7 @@ def test_hydrostatic_stays_at_rest(hydrostatic):
     assert np.sqrt(np.mean(u * u + v * v)) < 0.03 * scale
 
 
-MARTIN_MOYCE = load_martin_moyce(os.path.join(DATA, "martin_moyce_1952.csv"))
+MARTIN_MOYCE = load_martin_moyce(os.path.join(REFERENCE, "martin_moyce_1952.csv"))
 
 
 @pytest.fixture(scope="module")

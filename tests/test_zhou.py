@@ -1,11 +1,11 @@
 """The Zhou et al. (1999) dam break at H/20 with the stabilized scheme: the far-wall sensor and the
-two height gauges against the experiment's records (tests/data/zhou_1999), measured as tools/zhou.py
+two height gauges against the experiment's records (mps_petsc/data/zhou_1999), measured as tools/zhou.py
 measures them. (The default pmin scheme's sensor rises 0.44 tau late here: docs/validation.md.)"""
 import os
 
 import pytest
 
-from conftest import CASES, DATA, mps_flume
+from conftest import CASES, REFERENCE, mps_flume
 from mps_petsc.output.hdf5 import read_probes
 from mps_petsc.tools import zhou
 
@@ -19,7 +19,7 @@ def figures(tmp_path_factory):
                   "--set", "particles.l0=0.03", "--set", "mps.scheme=stabilized",
                   "--progress-every", "0", "-ksp_rtol", "1e-10")
     assert r.returncode == 0, r.stderr
-    ref = zhou.experiment(os.path.join(DATA, "zhou_1999"))
+    ref = zhou.experiment(os.path.join(REFERENCE, "zhou_1999"))
     return zhou.figures(*zhou.run_records(read_probes(os.path.join(out, "probes.h5"))), ref=ref), \
         zhou.figures(ref["p2"])
 
@@ -49,7 +49,7 @@ def test_zhou_heights_follow_the_experiment(figures):
 
 def test_experiment_figures_match_the_records_description():
     """The digitized records as their source describes them: a first peak of about 0.64-0.69 rho g H
-    near tau 3 and a plateau of 0.53-0.55 (tests/data/README.md)."""
-    exp = zhou.figures(zhou.experiment(os.path.join(DATA, "zhou_1999"))["p2"])
+    near tau 3 and a plateau of 0.53-0.55 (mps_petsc/data)."""
+    exp = zhou.figures(zhou.experiment(os.path.join(REFERENCE, "zhou_1999"))["p2"])
     assert 0.6 < exp["first_peak"] < 0.72 and 2.8 < exp["first_peak_tau"] < 3.2
     assert 0.52 < exp["plateau"] < 0.56 and 2.6 < exp["rise"] < 2.9

@@ -16,8 +16,10 @@ import tempfile
 
 import numpy as np
 
+from .. import data
+
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
-CASES = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "cases")
+CASES = data.path("cases")
 CASE = os.path.join(CASES, "dam_break.toml")
 FLUME = os.path.join(CASES, "flume_s30_T10.toml")
 

@@ -29,11 +29,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import data
 from ..app.errors import UsageError, error
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CASES = os.path.join(ROOT, "cases")
-MARTIN_MOYCE = os.path.join(ROOT, "tests", "data", "martin_moyce_1952.csv")
+CASES = data.path("cases")
+MARTIN_MOYCE = data.path("martin_moyce_1952.csv")
 A = 0.146          # dam-break column width (m), cases/dam_break.toml
 MM_SPEED = 1.35    # Martin & Moyce front speed dZ/dT over 2 <= Z <= 3.5
 HYDRO_AFTER = 0.5  # s: the hydrostatic average starts after the start-up transient

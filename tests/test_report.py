@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from figures import RAW_GREY, TAB_GREEN, WALL_GREY, check_png, colour_pixels
-from mps_petsc.post import report
+from mps_petsc.post import plotting
 from mps_petsc.post.report import write_report, write_sweep_report
 
 RUN_FIGS = ["fig04_bottom_pressure.png", "fig09_wave_heights.png", "fig10_profile.png",
@@ -96,7 +96,7 @@ def drawn(monkeypatch):
     """What the report drew, by figure file: per axes, its lines {label: (x, y, colour)}, the
     single-point markers [(x, y, colour)], its scatter collections [(offsets, values)] and its title."""
     figs = {}
-    save = report._save
+    save = plotting.save
 
     def capture(fig, path):
         axes = []
@@ -113,7 +113,7 @@ def drawn(monkeypatch):
         figs[os.path.basename(path)] = axes
         save(fig, path)
 
-    monkeypatch.setattr(report, "_save", capture)
+    monkeypatch.setattr(plotting, "save", capture)
     return figs
 
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..output.hdf5 import read_probes
 from ..post import buffer, stabilization
-from ..post.report import _plt, _save
+from ..post.plotting import pyplot, save
 from .errors import UsageError
 
 
@@ -88,7 +88,7 @@ def _write(out, grid, applied, rows, pads, impact):
                 w.writerow([f"{ti:.6g}", f"{applied[i]:.6g}"] + [f"{r['transmitted'][i]:.6g}" for r in rows])
 
     def figure(path):
-        plt = _plt()
+        plt = pyplot()
         fig, ax = plt.subplots(figsize=(8, 4))
         ax.plot(grid, applied / 1e3, color="0.6", lw=0.8, label="applied (raw wall force)")
         for r in rows:
@@ -98,7 +98,7 @@ def _write(out, grid, applied, rows, pads, impact):
         ax.set_ylabel("force per metre (kN/m)")
         ax.set_title("Force through the rubber pads to the frame")
         ax.legend(fontsize=8)
-        _save(fig, path)
+        save(fig, path)
 
     _replace(os.path.join(out, "buffer.json"), table)
     _replace(os.path.join(out, "buffer.csv"), series)

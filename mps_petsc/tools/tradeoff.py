@@ -31,6 +31,7 @@ import numpy as np
 
 from .. import data
 from ..app.errors import UsageError, error
+from ..post.plotting import pyplot, save
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CASES = data.path("cases")
@@ -436,8 +437,7 @@ def write_markdown(rows, path, title="Speed against accuracy"):
 
 
 def write_pareto_png(rows, path):
-    from ..post.report import _plt, _save
-    plt = _plt()
+    plt = pyplot()
     names = list(dict.fromkeys(r["scenario"] for r in rows))
     fig, axes = plt.subplots(1, max(len(names), 1), figsize=(5.5 * max(len(names), 1), 4.5), squeeze=False)
     for ax, name in zip(axes[0], names):
@@ -468,7 +468,7 @@ def write_pareto_png(rows, path):
         if front:
             ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
-    _save(fig, path)
+    save(fig, path)
 
 
 def write_outputs(rows, out):

@@ -12,7 +12,7 @@ import os
 import numpy as np
 
 from ..output.hdf5 import read_probes
-from ..post.report import _plt
+from ..post.plotting import pyplot
 
 H = 0.6              # m, column height
 G_RECORD = 9.8       # the records' own tau scale
@@ -108,7 +108,7 @@ def table(runs, data):
 
 def plot(runs, data, path):
     """Sensor pressure and the two heights against the experiment, averaged as in the table."""
-    plt = _plt()
+    plt = pyplot()
     ref = experiment(data)
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     for ax, name, ylabel in zip(axes, ("p2", "h1", "h2"), ("p2 / rho g H", "h1 / H", "h2 / H")):

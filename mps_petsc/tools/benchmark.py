@@ -3,6 +3,8 @@
     python -m mps_petsc.tools.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
     python -m mps_petsc.tools.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T] [--repeat 3]
     python -m mps_petsc.tools.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
+    python -m mps_petsc.tools.benchmark seed    (flume at the seed's l0 = 0.02 m, dt = 0.002 s, re = 4 l0,
+                                                 1 and 2 ranks, with the time the 7,250 steps would take)
 Time loop only (start-up and numba compilation are reported apart). Ranks beyond the machine's
 cores run oversubscribed: they check correctness, their times mean nothing.
 """
@@ -18,6 +20,7 @@ import numpy as np
 
 from .. import data
 
+SEED_STEPS = 7250   # the seed case to 14.5 s (impact plus 2 s) at dt = 0.002 s
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 CASES = data.path("cases")
 CASE = os.path.join(CASES, "dam_break.toml")
@@ -61,8 +64,9 @@ def segment(ranks, steps, out, start, extra, case, l0, dt):
 
 def phases(args, tmp):
     print(f"{'particles':>9} {'re/l0':>5} {'ranks':>5} {'ms/step':>8} " + " ".join(f"{p:>9}" for p in PHASES)
-          + f" {'rest/solve':>10} {'KSP it':>6} {'p-steps/s/rank':>14} {'start-up s':>10} {'builds':>6}")
-    runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what == "flume"
+          + f" {'rest/solve':>10} {'KSP it':>6} {'AMG/step':>8} {'p-steps/s/rank':>14} {'start-up s':>10} {'builds':>6}"
+          + (f" {'7250 steps':>10}" if args.what == "seed" else ""))
+    runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what in ("flume", "seed")
             else [dict(cells=c) for c in args.cells])
     configs = [(spec, re, ranks) for spec in runs for re in args.re for ranks in args.ranks]
     rows = {k: [] for k in range(len(configs))}
@@ -83,16 +87,20 @@ def phases(args, tmp):
             rows[k].append([1e3 * s["step_s"]] + [1e3 * ph[p] / n for p in PHASES]
                            + [sum(ph[p] for p in PHASES if p != "solve") / ph["solve"], s["ksp_iterations"]["mean"],
                               s["particles"] * n / s["wall_time_s"] / ranks, s["startup_s"], s["halo_builds"],
-                              s["particles"]])
+                              s["particles"], s["pc_setups"] / n])
     for k, (spec, re, ranks) in enumerate(configs):
         v = np.median(np.array(rows[k]), axis=0)
         ratios = [r[7] for r in rows[k]]
         print(f"{v[12]:>9.0f} {re:>5g} {ranks:>5} {v[0]:>8.1f} " + " ".join(f"{x:>9.2f}" for x in v[1:7])
-              + f" {v[7]:>10.2f} {v[8]:>6.1f} {v[9]:>14.0f} {v[10]:>10.1f} {v[11]:>6.0f}"
+              + f" {v[7]:>10.2f} {v[8]:>6.1f} {v[13]:>8.2f} {v[9]:>14.0f} {v[10]:>10.1f} {v[11]:>6.0f}"
+              + (f" {v[0] * SEED_STEPS / 6e4:>8.0f} min" if args.what == "seed" else "")
               + (f"   {min(ratios):.2f}-{max(ratios):.2f}" if len(ratios) > 1 else ""))
     print(f"medians of {args.repeat} runs each; phase columns: ms per step, maximum over ranks; time loop only; "
           "rest/solve: every phase but the KSP solve over the solve (last column: its range over the runs); "
-          "builds: halo builds (migration, cell order, new ghosts) in the steps"
+          "builds: halo builds (migration, cell order, new ghosts) in the steps; AMG/step: preconditioner setups "
+          "per step" + (f"; 7250 steps: this step time times the seed case's {SEED_STEPS} steps (from rest: "
+                        "the developed wave costs more, 0.61 s a step on 2 ranks before the AMG tuning)"
+                        if args.what == "seed" else "")
           + (f"; from a run to t = {args.at:g} s" if args.at else ""))
 
 
@@ -114,7 +122,7 @@ def scaling(args, tmp):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("phases", "flume", "scaling"))
+    ap.add_argument("what", choices=("phases", "flume", "scaling", "seed"))
     ap.add_argument("--re", type=float, nargs="+", default=[4.0], help="re/l0 of both radii")
     ap.add_argument("--l0", type=float, default=0.02, help="flume spacing (0.02: ~74k particles)")
     ap.add_argument("--dt", type=float, default=0.002)
@@ -124,7 +132,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="runs of each configuration (medians are printed)")
     ap.add_argument("--at", type=float, help="flume: time the steps after a run to this time (s), not from rest")
     args = ap.parse_args()
-    default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20),
+    default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20), "seed": ([0], [1, 2], 20),
                "scaling": ([175], [1, 2, 3, 4], 20)}[args.what]
     args.cells, args.ranks, args.steps = args.cells or default[0], args.ranks or default[1], args.steps or default[2]
     with tempfile.TemporaryDirectory() as tmp:

@@ -55,6 +55,7 @@ def segment(ranks, steps, out, start, extra, case, l0, dt):
         before = json.load(f)
     s = _launch(ranks, case, out, l0, dt, before["end_time"] + dt * steps, extra, restart=True)
     s["steps"] -= before["steps"]
+    s["pc_setups"] -= before.get("pc_setups", 0)
     s["wall_time_s"] -= before["wall_time_s"]
     s["step_s"] = s["wall_time_s"] / s["steps"]
     s["phase_seconds"] = {k: v - before["phase_seconds"].get(k, 0.0) for k, v in s["phase_seconds"].items()}

@@ -57,19 +57,13 @@ def run_buffer(opts):
     st = case.get("stabilization", {})
     hw, mw = st.get("half_width", stabilization.AVERAGE_HALF_WIDTH), st.get("median_window", stabilization.MEDIAN_WINDOW)
     window = st.get("impulsive_window", 0.5)
-    rows = buffer.buffer_table(t, fx, opts["pad_thickness"], impact, window, **pads)
+    rows = buffer.buffer_table(t, fx, opts["pad_thickness"], impact, window, hw, mw, **pads)
     grid = rows[0]["t"]
     applied = np.interp(grid, t, fx)
-    for r in rows:
-        try:
-            r["standing_applied"] = float(stabilization.stabilize(grid, applied, hw, mw)["median"].max())
-            r["standing_transmitted"] = float(stabilization.stabilize(grid, r["transmitted"], hw, mw)["median"].max())
-        except ValueError:
-            pass   # too short for the stabilization: the raw peaks stand alone
     out = opts["out"] or os.path.join(run_dir, "buffer")
     os.makedirs(out, exist_ok=True)
     _write(out, grid, applied, rows, pads, impact)
-    print(_table(rows, pads))
+    print(buffer.markdown_table(rows, pads))
     print(f"buffer in {out}: buffer.csv, buffer.json, buffer.png")
     return 0
 
@@ -103,19 +97,3 @@ def _write(out, grid, applied, rows, pads, impact):
     _replace(os.path.join(out, "buffer.json"), table)
     _replace(os.path.join(out, "buffer.csv"), series)
     _replace(os.path.join(out, "buffer.png"), figure)
-
-
-def _table(rows, pads):
-    head = (f"pads {pads['pad_size']:g} m square, {pads['hardness']:g} Shore A, {pads['area_ratio']:g} of the face; "
-            f"face {pads['face_mass']:g} kg/m^2; damping {pads['damping']:g}\n"
-            "| pad (mm) | T_n (ms) | peak applied (kN/m) | peak transmitted | ratio | impulsive applied | "
-            "impulsive transmitted | standing applied | standing transmitted |\n|" + "---|" * 9)
-
-    def kn(r, key):
-        return f"{r[key] / 1e3:.3g}" if key in r else "-"
-
-    lines = [f"| {r['thickness_m'] * 1e3:g} | {r['natural_period_s'] * 1e3:.3g} | {kn(r, 'peak_applied')} | "
-             f"{kn(r, 'peak_transmitted')} | {r['ratio']:.3f} | {kn(r, 'impulsive_applied')} | "
-             f"{kn(r, 'impulsive_transmitted')} | {kn(r, 'standing_applied')} | {kn(r, 'standing_transmitted')} |"
-             for r in rows]
-    return "\n".join([head] + lines)

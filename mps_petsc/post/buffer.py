@@ -23,6 +23,8 @@ import math
 
 import numpy as np
 
+from . import stabilization
+
 BULK_MODULUS = 2.0e9   # Pa, rubber
 KAPPA = 0.6            # Gent & Lindley's correction near 60 Shore A
 
@@ -91,9 +93,11 @@ def response(t, force, period, zeta):
     return t, f, spring + 2 * zeta * w * y[:, 1], spring
 
 
-def buffer_table(t, force, thicknesses, impact=None, impulsive_window=0.5, **kw):
+def buffer_table(t, force, thicknesses, impact=None, impulsive_window=0.5,
+                 half_width=stabilization.AVERAGE_HALF_WIDTH, median_window=stabilization.MEDIAN_WINDOW, **kw):
     """For each pad thickness: natural period, peak applied and transmitted force, their ratio, over
-    the whole record and (with the impact time) in the impulsive window after it."""
+    the whole record and (with the impact time) in the impulsive window after it, and the largest
+    stage-2 (standing) load of each (the seed's two stages; absent when the record is too short)."""
     p = {**DEFAULTS, **kw}
     rows = []
     for th in thicknesses:
@@ -108,5 +112,28 @@ def buffer_table(t, force, thicknesses, impact=None, impulsive_window=0.5, **kw)
             if m.any():
                 row["impulsive_applied"] = float(f[m].max())
                 row["impulsive_transmitted"] = float(ft[m].max())
+        try:
+            row["standing_applied"] = float(stabilization.stabilize(g, f, half_width, median_window)["median"].max())
+            row["standing_transmitted"] = float(
+                stabilization.stabilize(g, ft, half_width, median_window)["median"].max())
+        except ValueError:
+            pass   # too short for the stabilization: the raw peaks stand alone
         rows.append(row)
     return rows
+
+
+def markdown_table(rows, pads):
+    """The table of buffer_table's rows (kN/m), with a line naming the pads."""
+    head = (f"Pads {pads['pad_size']:g} m square, {pads['hardness']:g} Shore A, {pads['area_ratio']:g} of the face; "
+            f"face {pads['face_mass']:g} kg/m^2; damping {pads['damping']:g}.\n\n"
+            "| pad (mm) | T_n (ms) | peak applied (kN/m) | peak transmitted | ratio | impulsive applied | "
+            "impulsive transmitted | standing applied | standing transmitted |\n|" + "---|" * 9)
+
+    def kn(r, key):
+        return f"{r[key] / 1e3:.3g}" if key in r else "-"
+
+    lines = [f"| {r['thickness_m'] * 1e3:g} | {r['natural_period_s'] * 1e3:.3g} | {kn(r, 'peak_applied')} | "
+             f"{kn(r, 'peak_transmitted')} | {r['ratio']:.3f} | {kn(r, 'impulsive_applied')} | "
+             f"{kn(r, 'impulsive_transmitted')} | {kn(r, 'standing_applied')} | {kn(r, 'standing_transmitted')} |"
+             for r in rows]
+    return "\n".join([head] + lines)

@@ -5,6 +5,7 @@ import os
 
 from .figures import FIG04, FIG09, FIG10, FIG11, SNAP, _fig_bottom, _fig_gauges, _fig_profile, _fig_profiles, _fig_snapshot
 from .. import plotting
+from .buffered import buffer_md
 from .. import force as wall_force
 from .common import _dict, _fmt, _kpa, _md_table, _num, _probe_info, _read_run, _slope_label
 
@@ -86,6 +87,7 @@ def _report_md(run, figures):
                 SNAP: "Particles near the wall, fluid coloured by pressure",
                 wall_force.FIG: "Force and overturning moment per metre on the far wall: raw, stage-1, stage-2"}
     L += wall_force.force_md(run)
+    L += buffer_md(run)
     if figures:
         L += ["## Figures", ""]
         for name in figures:

@@ -136,7 +136,7 @@ def surface_rows(rule):
         n0, _ = kernels.lattice_constants(2.1, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         asym = np.empty(n)
-        surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym)
+        surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym, np.zeros(0))
         surface_asymmetry.unknowns(kind, nd, asym, wet, n0, 0.97, 0.6 * surface_asymmetry.flat_asymmetry(2.1),
                                    n, solved)
     else:
@@ -168,7 +168,14 @@ def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
     ptr, idx = neighbor_list(x, y, n, 2.1 * L0)
     n0, _ = kernels.lattice_constants(2.1, L0)
     nd, asym, wet = np.empty(n), np.empty(n), np.zeros(n, np.int8)
-    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym, np.zeros(0))
+    # the density pass's pair weights, reused at the same radius, give the same answer
+    w_pair = np.empty(idx.size)
+    kernels.number_density(x, y, kind, n, ptr, idx, 2.1 * L0, np.empty(n), np.empty(n, np.int8), w_pair)
+    nd2, asym2 = np.empty(n), np.empty(n)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd2, asym2, w_pair)
+    np.testing.assert_allclose(nd2, nd, rtol=1e-12)
+    np.testing.assert_allclose(asym2, asym, rtol=1e-9, atol=1e-12)
     solved = np.zeros(n, np.int8)
     surface_asymmetry.unknowns(kind, nd, asym, wet, n0, 0.97, 0.6 * surface_asymmetry.flat_asymmetry(2.1), n, solved)
     inside = inner(x, y, 2.1 * L0)

@@ -44,6 +44,17 @@ def _dist(x, y, i, j):
     return np.sqrt(dx * dx + dy * dy)
 
 
+@njit(cache=True, inline="always")
+def pair_weight(x, y, i, j, k, re, w_pair):
+    """(w, r) of pair k = (i, j) at radius re: the density pass's weight when w_pair holds them (its
+    radius is re; then r = re / (w + 1), no second distance pass), else computed here."""
+    if w_pair.size > 0:
+        w = w_pair[k]
+        return w, (re / (w + 1.0) if w > 0.0 else np.inf)
+    r = _dist(x, y, i, j)
+    return weight(r, re), r
+
+
 @njit(cache=True, parallel=True)
 def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair):
     """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall).

@@ -321,7 +321,8 @@ class Simulation:
         if m["surface_asymmetry"] > 0:
             ns = self.scratch.get("n_surface", n, np.float64)
             asym = self.scratch.get("asym_surface", n, np.float64)
-            surface_asymmetry.density_asymmetry(P.x, P.y, n, ptr, idx, self.re_s, self.n0_s, ns, asym)
+            surface_asymmetry.density_asymmetry(P.x, P.y, n, ptr, idx, self.re_s, self.n0_s, ns, asym,
+                                                self.w_pair if self.re_s == self.re_n else np.zeros(0))
             surface_asymmetry.unknowns(P.kind, ns, asym, wet, self.n0_s, self.beta, self.asym_min, n, solved)
         elif self.re_s == self.re_n and m["count_ratio"] == 0:
             surface_density.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
@@ -489,7 +490,8 @@ def warm_up():
     surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
     surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 1.0, 10.0, n, solved)
     asym = np.zeros(n)
-    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym, w_pair)
+    surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym, np.zeros(0))
     surface_asymmetry.unknowns(kind, nd, asym, wet, 1.0, 0.97, 0.5, n, solved)
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n), np.zeros(0))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.21, np.ones(n), w_pair)

@@ -9,7 +9,7 @@ weight that falls on fluid and wall neighbours is the half-cell of a finite-volu
 """
 from numba import njit, prange
 
-from ..kernels import _dist, weight
+from ..kernels import pair_weight
 from ...particles import DUMMY, WALL
 
 
@@ -17,7 +17,6 @@ from ...particles import DUMMY, WALL
 def scale_wall_source(x, y, kind, rows, solved, ptr, idx, re, rhs, w_pair):
     """rhs[r] *= sum_{fluid, wall} w / sum_all w at radius re, for solved wall rows. w_pair: the
     density pass's pair weights when its radius is re (the default), else empty."""
-    reuse = w_pair.size > 0
     for r in prange(rows.size):
         i = rows[r]
         if kind[i] != WALL or not solved[i]:
@@ -26,7 +25,7 @@ def scale_wall_source(x, y, kind, rows, solved, ptr, idx, re, rhs, w_pair):
         total = 0.0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
-            w = w_pair[k] if reuse else weight(_dist(x, y, i, j), re)
+            w, _ = pair_weight(x, y, i, j, k, re, w_pair)
             total += w
             if kind[j] != DUMMY:
                 seen += w

@@ -16,10 +16,10 @@ T_N = 0.01   # s, natural period of the tests' face
 def test_step_load_doubles_without_damping_and_overshoots_by_the_damped_formula():
     t = np.linspace(0.0, 5 * T_N, 5001)
     f = np.ones_like(t)          # a step at t = 0 (the face at rest, the load on from the first sample)
-    assert buffer.response(t, f, T_N, 0.0)[2].max() == pytest.approx(2.0, rel=1e-6)
+    assert buffer.response(t, f, T_N, 0.0)[0].max() == pytest.approx(2.0, rel=1e-6)
     zeta = 0.1
     overshoot = 1 + math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2))
-    _, _, transmitted, spring = buffer.response(t, f, T_N, zeta)
+    transmitted, spring = buffer.response(t, f, T_N, zeta)
     assert spring.max() == pytest.approx(overshoot, rel=1e-4)
     assert transmitted[-1] == pytest.approx(1.0, rel=0.05)      # settles to the static load
 
@@ -43,7 +43,7 @@ def test_half_sine_pulse_amplification_matches_the_closed_form(ratio):
     td = ratio * T_N
     t = np.linspace(0.0, td + 3 * T_N, int((td + 3 * T_N) / (T_N / 400)) + 1)
     f = np.where(t <= td, np.sin(math.pi * np.minimum(t, td) / td), 0.0)
-    got = buffer.response(t, f, T_N, 0.0)[2].max()
+    got = buffer.response(t, f, T_N, 0.0)[0].max()
     assert got == pytest.approx(half_sine_peak(td), rel=0.01)
     if ratio <= 0.125:
         # a short pulse acts as its impulse 2 F td / pi: k x_max = 4 td / T_n of its peak
@@ -59,8 +59,8 @@ def test_response_is_exact_for_a_piecewise_linear_load_whatever_the_step():
     def tri(t):
         return np.interp(t, [0.0, T_N / 2, T_N, 6 * T_N], [0.0, 1.0, 0.0, 0.0])
 
-    _, _, a, _ = buffer.response(coarse, tri(coarse), T_N, 0.05)
-    _, _, b, _ = buffer.response(fine, tri(fine), T_N, 0.05)
+    a, _ = buffer.response(coarse, tri(coarse), T_N, 0.05)
+    b, _ = buffer.response(fine, tri(fine), T_N, 0.05)
     np.testing.assert_allclose(a, b[::100], rtol=1e-9, atol=1e-12)
 
 
@@ -73,6 +73,19 @@ def test_pad_stiffness_against_hand_numbers():
     assert buffer.pad_stiffness(0.01, 0.2, 60.0, 0.1) == pytest.approx(ec * 0.1 / 0.01, rel=1e-9)
     # a very thin pad is as stiff as the rubber's bulk allows
     assert buffer.pad_stiffness(1e-5, 0.2, 60.0, 1.0) == pytest.approx(2e9 / 1e-5, rel=0.01)
+
+
+def test_standing_load_is_the_seeds_split_not_the_impulsive_peak():
+    """A 20 ms pulse of 10 kN/m at the impact, then a standing load of 1 kN/m: with the impact time
+    the table's standing load is the split's (the report's wall-force table uses the same), not the
+    pulse, and the 2 mm pad (T_n 0.7 ms, the pulse long against it) passes both whole."""
+    t = np.arange(0.0, 4.0, 0.001)
+    f = np.where((t >= 1.0) & (t < 1.02), 10e3, 0.0) + np.where(t >= 1.6, 1e3, 0.0)
+    row = buffer.buffer_table(t, f, [0.002], impact=1.0)[0]
+    assert row["standing_applied"] == pytest.approx(1e3, rel=1e-9)
+    assert row["standing_transmitted"] == pytest.approx(1e3, rel=0.02)
+    assert row["impulsive_transmitted"] == pytest.approx(10e3, rel=0.1)
+    assert row["stage2_max_applied"] > 1e3        # the stage-2 maximum does hold the pulse's share
 
 
 STILL = """
@@ -106,9 +119,12 @@ def test_buffer_command_passes_a_static_load_whole(tmp_path):
     assert [row["thickness_m"] for row in table["rows"]] == [0.002, 0.01]
     for row in table["rows"]:
         # the still water's force settles: what reaches the frame is the same stage-2 load
-        assert row["standing_transmitted"] == pytest.approx(row["standing_applied"], rel=0.01)
+        assert row["stage2_max_transmitted"] == pytest.approx(row["stage2_max_applied"], rel=0.01)
     lines = (tmp_path / "run" / "buffer" / "buffer.csv").read_text().splitlines()
     assert lines[0].startswith("time_s,applied_N_per_m,transmitted_2mm")
+    (tmp_path / "file").write_text("x")
+    r = mps_flume("buffer", tmp_path / "run", "--out", tmp_path / "file")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "--out" in r.stderr, r.stderr
 
 
 def test_buffer_command_refuses_a_run_without_wall_force(tmp_path):
@@ -121,3 +137,6 @@ def test_buffer_command_refuses_a_run_without_wall_force(tmp_path):
     assert not (tmp_path / "run" / "buffer").exists()
     r = mps_flume("buffer", tmp_path / "run", "--hardness", "95")
     assert r.returncode == 2 and "--hardness" in r.stderr
+    (tmp_path / "run" / "probes.h5").write_bytes(b"not hdf5")
+    r = mps_flume("buffer", tmp_path / "run")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "probes.h5: cannot be read" in r.stderr, r.stderr

@@ -1,6 +1,11 @@
 """The PPE's source terms, the free-surface rules and the wall sensor on fields whose answer is known."""
+import os
+
 import numpy as np
 import pytest
+
+from conftest import CASES
+from mps_petsc.case.schema import CaseError, load_case
 
 from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.mps import kernels
@@ -183,6 +188,15 @@ def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
     assert solved[inside].all()
     top = np.flatnonzero(np.abs(y - 19.5 * L0) < 0.25 * L0 + 1e-12)
     assert np.mean(solved[top] == 0) > 0.9
+
+
+@pytest.mark.parametrize("sets, key", [
+    (["mps.surface_radius=4.5"], "mps.surface_radius"),          # beyond the neighbour search
+    (["mps.surface_asymmetry=0.6", "mps.count_ratio=0.85"], "mps.surface_asymmetry"),
+])
+def test_surface_rule_keys_that_cannot_work_are_refused(sets, key):
+    with pytest.raises(CaseError, match=key.replace(".", r"\.")):
+        load_case(os.path.join(CASES, "hydrostatic.toml"), sets)
 
 
 def test_flat_surface_asymmetry_matches_a_hand_count():

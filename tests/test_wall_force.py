@@ -177,11 +177,13 @@ def test_force_record_stabilized_and_reported(tmp_path):
     md = (tmp_path / "rep" / "report.md").read_text()
     assert "## Wall force" in md and f"| Fx (kN/m) | {s['Fx']['max'] / 1e3:.3f} |" in md
     assert "impulse (1.5, -2) N s/m" in md
-    # the buffered wall: three pads, the step's standing level passing whole through each
+    # the buffered wall: three pads, the step's stage-2 level passing whole through each (no impact:
+    # no impulsive or standing split)
     sec = md[md.index("## Buffered wall"):].split("\n\n")[3].splitlines()[2:]
     assert [row.split("|")[1].strip() for row in sec] == ["2", "5", "10"]
     for row in sec:
-        applied, transmitted = (float(row.split("|")[k]) for k in (8, 9))
+        assert row.split("|")[8].strip() == "-"
+        applied, transmitted = (float(row.split("|")[k]) for k in (10, 11))
         assert transmitted == pytest.approx(applied, rel=0.03) and applied == pytest.approx(1.0, rel=0.1)
 
 

@@ -6,6 +6,8 @@
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
+    mps-flume buffer DIR [--pad-thickness M ...] [--face-mass X] [--pad-size X] [--hardness X]
+                     [--area-ratio X] [--damping X] [--out DIR/buffer]
     mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios ...] [--resume | --overwrite]
     mps-flume --version;  mps-flume COMMAND --help
 
@@ -33,7 +35,7 @@ from ..case.schema import CaseError, load_case
 from ..post.report import write_report, write_sweep_report
 from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
 from ..tools import tradeoff
-from ..post.buffer import DEFAULTS as PAD_DEFAULTS
+from ..post.buffer import DEFAULTS as PAD_DEFAULTS, PAD_THICKNESSES
 from .buffer import run_buffer
 from .check import check_report
 from .errors import UsageError, error, is_rank0
@@ -198,7 +200,7 @@ def build_parser():
     p = command("buffer", "the wall force of a run through rubber pads of given thicknesses: the load "
                           "the frame receives (a buffered wall)", needs={"DIR": "a run folder is needed"})
     p.add_argument("case", metavar="DIR", help="a run's --out folder (its case had probes.wall_force = true)")
-    p.add_argument("--pad-thickness", type=_number_type(), nargs="+", default=[2e-3, 5e-3, 10e-3], metavar="M",
+    p.add_argument("--pad-thickness", type=_number_type(), nargs="+", default=list(PAD_THICKNESSES), metavar="M",
                    help="pad thicknesses (m; default 0.002 0.005 0.01)")
     for key, unit in (("face_mass", "kg per m^2 of wall face"), ("pad_size", "m, side of a square pad"),
                       ("hardness", "Shore A"), ("area_ratio", "the pads' share of the face area"),

@@ -15,6 +15,7 @@ import tomllib
 from typing import NamedTuple
 
 from . import presets, schemes
+from ..scene.wavemaker import solitary_stroke
 
 __all__ = ["CaseError", "load_case", "parse_override", "domain_box", "SCHEMA"]
 
@@ -440,7 +441,7 @@ def _piston_fits(case):
         if not 0 < w["height"] <= 0.6 * scene["depth"]:
             _fail("wavemaker.height", f"a solitary wave needs 0 < H <= 0.6 scene.depth "
                                       f"({0.6 * scene['depth']:.4g} m; higher ones break), got {w['height']!r}")
-        w = {**w, "stroke": 4 * math.sqrt(w["height"] * scene["depth"] / 3)}   # Goring's stroke
+        w = {**w, "stroke": solitary_stroke(w["height"], scene["depth"])}
     elif w["stroke"] <= 0:
         _fail("wavemaker.stroke", f"must be > 0 for a piston, got {w['stroke']!r}")
     if scene["kind"] == "flume" and w["stroke"] > scene["flat_length"]:
@@ -453,8 +454,21 @@ def _piston_fits(case):
                                   f"in a {width!r} m tank (keep it below {room:.4g} m)")
 
 
+def _surface_rule_fits(case):
+    """The surface rule's radius must lie inside the neighbour search (the larger of the two radii:
+    farther neighbours are never listed), and one second criterion at a time."""
+    m = case["mps"]
+    reach = max(m["re_density"], m["re_laplacian"])
+    if m["surface_radius"] > reach:
+        _fail("mps.surface_radius", f"must be <= the larger of mps.re_density and mps.re_laplacian "
+                                    f"({reach:g} l0: the neighbour search's radius), got {m['surface_radius']!r}")
+    if m["surface_asymmetry"] > 0 and m["count_ratio"] > 0:
+        _fail("mps.surface_asymmetry", "set either it or mps.count_ratio (the surface's second criterion), "
+                                       "not both")
+
+
 CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _enough_particles, _end_after_dt,
-                _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits)
+                _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits, _surface_rule_fits)
 
 
 def _validate(raw):

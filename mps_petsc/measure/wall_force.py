@@ -14,6 +14,7 @@ wall in the flume. Each rank sums its owned particles; the two numbers are summe
 import numpy as np
 from numba import njit
 
+from ..parallel.comm import reduce_sum_to_root
 from ..particles import WALL
 
 
@@ -47,6 +48,4 @@ class WallForce:
         n = parts.n_owned
         local = np.zeros(2)
         wall_force_sums(parts.x, parts.y, parts.p, parts.kind, n, self.face, self.l0, self.foot, local)
-        total = np.zeros(2) if self.comm.Get_rank() == 0 else None
-        self.comm.Reduce(local, total, root=0)  # the default operation: the sum
-        return total
+        return reduce_sum_to_root(self.comm, local)

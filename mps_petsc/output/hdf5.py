@@ -69,6 +69,11 @@ def fsync_path(path):
         os.close(fd)
 
 
+def write_text_atomic(path, text: str):
+    """A text file written atomically (readers see the old file or the new one, never half)."""
+    _replace_atomic(path, text)
+
+
 def write_json_atomic(path, data: dict):
     """JSON (indent 2) written atomically; numpy scalars/arrays become plain numbers/lists."""
     _replace_atomic(path, _dumps(data, indent=2) + "\n")

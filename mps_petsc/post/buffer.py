@@ -31,6 +31,7 @@ KAPPA = 0.6            # Gent & Lindley's correction near 60 Shore A
 # defaults, stated in the README: a 0.3 m concrete face (2400 kg/m^3), pads 0.2 m square of 60 Shore A
 # covering 10 % of the face, 5 % of critical damping
 DEFAULTS = {"face_mass": 720.0, "pad_size": 0.2, "hardness": 60.0, "area_ratio": 0.1, "damping": 0.05}
+PAD_THICKNESSES = (0.002, 0.005, 0.010)   # m: the seed paper's 2-10 mm
 
 
 def young_modulus(shore_a):
@@ -65,61 +66,75 @@ def _expm(a):
     return out
 
 
-def _uniform(t, f):
-    """The record on a uniform grid of its smallest step (adaptive runs land on uniform sample
-    times already: then unchanged)."""
-    dt = np.diff(t)
-    if dt.size and np.ptp(dt) <= 1e-9 * dt.max():
-        return t, f, float(dt.mean())
-    step = float(dt[dt > 0].min())
-    grid = t[0] + step * np.arange(int(round((t[-1] - t[0]) / step)) + 1)
-    return grid, np.interp(grid, t, f), step
-
-
 def response(t, force, period, zeta):
     """Transmitted force of the pads (F_t = k x + c x', same units as force) for the applied force
     record, the face at rest at the first sample: exact for a load linear between samples.
-    Returns (t, F applied, F transmitted, spring force k x) on the (uniform) grid used."""
-    t, f, dt = _uniform(np.asarray(t, float), np.asarray(force, float))
+    The record must be uniform (ValueError naming the problem, as the stabilization's).
+    Returns (F transmitted, spring force k x) at the record's samples."""
+    f = np.asarray(force, float)
+    dt = stabilization.time_step(t)
     w = 2.0 * math.pi / period
     # per unit mass: y = m x, y'' + 2 zeta w y' + w^2 y = F; state (y, y', F, F'), F' constant per interval
     a = np.array([[0.0, 1.0, 0.0, 0.0], [-w * w, -2 * zeta * w, 1.0, 0.0], [0, 0, 0, 1.0], [0, 0, 0, 0]])
     step = _expm(a * dt)[:2]
-    y = np.zeros((t.size, 2))
+    y = np.zeros((f.size, 2))
     slope = np.diff(f) / dt
-    for i in range(t.size - 1):
+    for i in range(f.size - 1):
         y[i + 1] = step @ np.array([y[i, 0], y[i, 1], f[i], slope[i]])
     spring = w * w * y[:, 0]
-    return t, f, spring + 2 * zeta * w * y[:, 1], spring
+    return spring + 2 * zeta * w * y[:, 1], spring
+
+
+def _stage2(t, f, half_width, median_window, impact, impulsive_window):
+    """{stage2_max, standing} of a record: the largest stage-2 median and, with the impact time, the
+    standing load as the stabilization splits it (the report's wall-force table uses the same)."""
+    median = stabilization.stabilize(t, f, half_width, median_window)["median"]
+    out = {"stage2_max": float(median.max())}
+    if impact is not None:
+        out["standing"] = stabilization.split(t, median, impact, impulsive_window)["standing_pa"]
+    return out
 
 
 def buffer_table(t, force, thicknesses, impact=None, impulsive_window=0.5,
                  half_width=stabilization.AVERAGE_HALF_WIDTH, median_window=stabilization.MEDIAN_WINDOW, **kw):
-    """For each pad thickness: natural period, peak applied and transmitted force, their ratio, over
-    the whole record and (with the impact time) in the impulsive window after it, and the largest
-    stage-2 (standing) load of each (the seed's two stages; absent when the record is too short)."""
+    """For each pad thickness: natural period, the transmitted record, peak applied and transmitted
+    force and their ratio; with the impact time, the peaks in the impulsive window after it and the
+    standing loads of the seed's split; the largest stage-2 loads (absent when the record is too short
+    for the stabilization). The record must be uniform (a run's probe rows are)."""
     p = {**DEFAULTS, **kw}
+    t, f = np.asarray(t, float), np.asarray(force, float)
+    try:
+        applied = _stage2(t, f, half_width, median_window, impact, impulsive_window)
+    except ValueError:
+        applied = None   # too short for the stabilization: the raw peaks stand alone
+    window = (t >= impact) & (t <= impact + impulsive_window) if impact is not None else np.zeros(t.size, bool)
     rows = []
     for th in thicknesses:
         k = pad_stiffness(th, p["pad_size"], p["hardness"], p["area_ratio"])
         tn = natural_period(k, p["face_mass"])
-        g, f, ft, _ = response(t, force, tn, p["damping"])
+        ft, _ = response(t, f, tn, p["damping"])
         row = {"thickness_m": th, "stiffness_N_per_m3": k, "natural_period_s": tn,
-               "peak_applied": float(f.max()), "peak_transmitted": float(ft.max()), "t": g, "transmitted": ft}
-        row["ratio"] = row["peak_transmitted"] / row["peak_applied"] if row["peak_applied"] > 0 else float("nan")
-        if impact is not None:
-            m = (g >= impact) & (g <= impact + impulsive_window)
-            if m.any():
-                row["impulsive_applied"] = float(f[m].max())
-                row["impulsive_transmitted"] = float(ft[m].max())
-        try:
-            row["standing_applied"] = float(stabilization.stabilize(g, f, half_width, median_window)["median"].max())
-            row["standing_transmitted"] = float(
-                stabilization.stabilize(g, ft, half_width, median_window)["median"].max())
-        except ValueError:
-            pass   # too short for the stabilization: the raw peaks stand alone
+               "peak_applied": float(f.max()), "peak_transmitted": float(ft.max()), "transmitted": ft}
+        row["ratio"] = row["peak_transmitted"] / row["peak_applied"] if row["peak_applied"] > 0 else None
+        if window.any():
+            row["impulsive_applied"] = float(f[window].max())
+            row["impulsive_transmitted"] = float(ft[window].max())
+        if applied is not None:
+            sent = _stage2(t, ft, half_width, median_window, impact, impulsive_window)
+            row.update({f"{key}_applied": v for key, v in applied.items()})
+            row.update({f"{key}_transmitted": v for key, v in sent.items()})
         rows.append(row)
     return rows
+
+
+def run_table(probes, impact, thicknesses=PAD_THICKNESSES, **pads):
+    """buffer_table of a run's far-wall force (read_probes' dict), with the run's own stabilization
+    settings (its case is in the probes' attributes; the defaults without one)."""
+    case = probes["attrs"].get("case")
+    st = case.get("stabilization", {}) if isinstance(case, dict) else {}
+    keys = ("impulsive_window", "half_width", "median_window")
+    return buffer_table(probes["time"], probes["force"]["Fx"], thicknesses, impact,
+                        **{k: st[k] for k in keys if k in st}, **pads)
 
 
 def markdown_table(rows, pads):
@@ -127,13 +142,15 @@ def markdown_table(rows, pads):
     head = (f"Pads {pads['pad_size']:g} m square, {pads['hardness']:g} Shore A, {pads['area_ratio']:g} of the face; "
             f"face {pads['face_mass']:g} kg/m^2; damping {pads['damping']:g}.\n\n"
             "| pad (mm) | T_n (ms) | peak applied (kN/m) | peak transmitted | ratio | impulsive applied | "
-            "impulsive transmitted | standing applied | standing transmitted |\n|" + "---|" * 9)
+            "impulsive transmitted | standing applied | standing transmitted | stage-2 max applied | "
+            "stage-2 max transmitted |\n|" + "---|" * 11)
 
     def kn(r, key):
-        return f"{r[key] / 1e3:.3g}" if key in r else "-"
+        return f"{r[key] / 1e3:.3g}" if r.get(key) is not None else "-"
 
-    lines = [f"| {r['thickness_m'] * 1e3:g} | {r['natural_period_s'] * 1e3:.3g} | {kn(r, 'peak_applied')} | "
-             f"{kn(r, 'peak_transmitted')} | {r['ratio']:.3f} | {kn(r, 'impulsive_applied')} | "
-             f"{kn(r, 'impulsive_transmitted')} | {kn(r, 'standing_applied')} | {kn(r, 'standing_transmitted')} |"
-             for r in rows]
+    keys = ("peak_applied", "peak_transmitted", "ratio", "impulsive_applied", "impulsive_transmitted",
+            "standing_applied", "standing_transmitted", "stage2_max_applied", "stage2_max_transmitted")
+    lines = ["| " + " | ".join([f"{r['thickness_m'] * 1e3:g}", f"{r['natural_period_s'] * 1e3:.3g}"]
+                               + [(f"{r[k]:.3f}" if r[k] is not None else "-") if k == "ratio" else kn(r, k)
+                                  for k in keys]) + " |" for r in rows]
     return "\n".join([head] + lines)

@@ -1,4 +1,6 @@
 """matplotlib for every figure the package draws: headless, saved at one resolution."""
+import os
+
 DPI = 150
 
 
@@ -12,8 +14,15 @@ def pyplot():
 
 
 def save(fig, path):
+    """The figure to `path` through a temporary file and a rename: an interrupted save leaves the old
+    file or none, never half a PNG."""
     plt = pyplot()
+    stem, ext = os.path.splitext(os.fspath(path))
+    tmp = f"{stem}.tmp{os.getpid()}{ext}"   # the extension last: matplotlib takes the format from it
     try:
-        fig.savefig(path, dpi=DPI, bbox_inches="tight")
+        fig.savefig(tmp, dpi=DPI, bbox_inches="tight")
+        os.replace(tmp, path)
     finally:
         plt.close(fig)  # pyplot keeps every open figure alive otherwise
+        if os.path.exists(tmp):
+            os.unlink(tmp)

@@ -74,7 +74,16 @@ class Regular(Wavemaker):
 
     @property
     def peak_speed(self):
-        return math.pi * self.stroke / self.period * 1.1   # the ramp adds up to ~10 % while it rises
+        """The fastest the piston moves: sampled over the ramp and one period after it (the ramp's
+        growth adds to the oscillation's pi S / T, by up to 30 % for a ramp of half a period)."""
+        t = np.linspace(0.0, self.ramp + self.period, 4001)
+        return float(np.abs(self.velocity(t)).max())
+
+
+def solitary_stroke(height, depth):
+    """Goring's (1978) piston stroke for a solitary wave of height H on depth h: S = 4 sqrt(H h / 3)
+    (S h is the wave's volume 2 H / k)."""
+    return 4 * math.sqrt(height * depth / 3)
 
 
 class Solitary(Wavemaker):
@@ -83,7 +92,7 @@ class Solitary(Wavemaker):
         self.height, self.depth = H, h
         self.k = math.sqrt(3 * H / (4 * h ** 3))
         self.c = math.sqrt(g * (h + H))
-        self.stroke = 4 * math.sqrt(H * h / 3)
+        self.stroke = solitary_stroke(H, h)
         self.duration = 2 * (3.8 + H / h) / (self.k * self.c)
         # X(t) by RK4 on a fine grid (t' = t - duration/2: the crest passes the piston's mid-stroke)
         self._t = np.linspace(0.0, self.duration, samples + 1)

@@ -1,8 +1,7 @@
 """report.md's buffered-wall section: the run's raw wall force through the default rubber pads of
 2, 5 and 10 mm (post/buffer.py; `mps-flume buffer DIR` for other pads)."""
-from .. import buffer, stabilization
+from .. import buffer
 
-PADS_M = (0.002, 0.005, 0.010)
 
 
 def buffer_md(run):
@@ -10,12 +9,11 @@ def buffer_md(run):
     d = run["probes"]
     if not d or d.get("force") is None or d["time"].size < 3:
         return []
-    case = d["attrs"].get("case") if isinstance(d["attrs"].get("case"), dict) else {}
-    st = case.get("stabilization", {})
-    impact = run["summary"].get("impact_time")
-    rows = buffer.buffer_table(d["time"], d["force"]["Fx"], PADS_M, impact, st.get("impulsive_window", 0.5),
-                               st.get("half_width", stabilization.AVERAGE_HALF_WIDTH),
-                               st.get("median_window", stabilization.MEDIAN_WINDOW))
+    try:
+        rows = buffer.run_table(d, run["summary"].get("impact_time"))
+    except ValueError as e:
+        run["missing"].append(f"buffered wall ({e})")
+        return []
     return ["## Buffered wall", "",
             "The raw wall force through rubber pads between the wall face and its frame (a face on a "
             "spring-dashpot; the defaults are assumptions, README). A pad cuts a pulse short against its "

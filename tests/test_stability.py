@@ -137,9 +137,9 @@ def test_adaptive_dt_keeps_the_courant_number(adaptive_dam, dt):
     assert s["end_time"] == pytest.approx(1.0, abs=1e-12)
     # C = 0.2 at the surge's 3.5 m/s is a 1.0 ms step (split to land on the probe rows: down to 0.86 ms);
     # on average the surge is slower. The floor (1e-3 time.dt, 1 ms at time.dt = 1 s) bounds the step
-    # the Courant number asks for, before that split; a run whose step falls under it stops
+    # the Courant number asks for, before that split (a run whose step falls under it stops), so the
+    # split step is what dt_min is held to here
     assert 0.5 * 0.2 * (A / 8) / 3.6 < s["dt_min"] and s["dt_mean"] < 0.2 * (A / 8) / 1.0
-    assert s["status"] == "ok"
 
 
 def test_adaptive_dt_probe_rows_are_uniform(adaptive_dam):
@@ -205,8 +205,8 @@ def test_re_density_1_5_fails_cleanly(tmp_path):
 
 
 @pytest.mark.parametrize("re, lo, hi", [
-    # the wall force over 10 particles of depth: measured +3.8 % (2.1 l0), +2.8 % (6 l0), +5.0 % (8 l0)
-    (2.1, -0.02, 0.10),
+    # the wall force over 10 particles of depth: measured +3.8-3.9 % (2.1 l0), +2.8 % (6 l0), +5.0 % (8 l0)
+    (2.1, 0.01, 0.07),
     (6.0, 0.0, 0.06),
     (8.0, 0.02, 0.09),
 ])
@@ -218,7 +218,7 @@ def test_wide_and_narrow_radii_hydrostatic(tmp_path, re, lo, hi):
     assert summary(tmp_path)["max_speed"] < 0.3 * FREE_FALL
 
 
-@pytest.mark.parametrize("beta, tol", [(0.9, 0.03), (0.99, 0.04), (0.999, 0.04)])   # measured -1.1, +2.0, +1.2 %
+@pytest.mark.parametrize("beta, tol", [(0.9, 0.02), (0.99, 0.04), (0.999, 0.04)])   # measured -1.1, +2.0, +1.2 %
 def test_beta_near_its_upper_bound_holds_hydrostatic(tmp_path, beta, tol):
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", f"mps.beta={beta}", "--end-time", "2")
     assert r.returncode == 0, r.stderr

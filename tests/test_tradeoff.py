@@ -97,7 +97,7 @@ def test_mini_sweep_measures_both_references(tmp_path):
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"], [r.get("note") for r in rows]
     back = tradeoff.read_csv(str(tmp_path / "tradeoff.csv"))
     hydro, blown, dam = back
-    assert abs(hydro["hydro_err"]) < 0.04          # wall force within 4 % on a 10-particle-deep tank
+    assert abs(hydro["hydro_err"]) < 0.02          # wall force on a 10-particle-deep tank, measured +0.7 %
     assert 0 < dam["front_z_err"] < 0.15           # Martin & Moyce front, measured 6 % at a/10
     assert abs(dam["front_speed_err"]) < 0.2
     for r in (hydro, dam):

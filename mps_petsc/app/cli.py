@@ -1,8 +1,9 @@
-"""mps-flume: run, check, report, stabilize, tradeoff (argparse subcommands).
+"""mps-flume: run, check, estimate, report, stabilize, buffer, tradeoff (argparse subcommands).
 
     mps-flume run CASE --out DIR [--overwrite] [--end-time T] [--set sec.key=value ...] [--preset P]
                   [--checkpoint-wall S] [--restart] [--progress-every S] [PETSc flags]
     mps-flume check CASE [--set ...] [--preset none|fast|balanced|accurate]
+    mps-flume estimate CASE [--out DIR] [--end-time T] [--cells N | --dx DX] [--set ...]
     mps-flume report DIR [--out DIR/report]      (a folder of runs: the sweep report)
     mps-flume stabilize RECORD.csv --out OUT.csv [--half-width S] [--median-window S]
                         [--impulsive-window S] [--threshold PA]
@@ -39,6 +40,7 @@ from ..post.buffer import DEFAULTS as PAD_DEFAULTS, PAD_THICKNESSES
 from .buffer import run_buffer
 from .check import check_report
 from .errors import UsageError, error, is_rank0
+from .estimate import run_estimate
 from .run import run
 
 PYPROJECT = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
@@ -47,7 +49,7 @@ HELP = ("-h", "--help")
 # our flags that take a value: `--flag value` is read as `--flag=value`, so that a value may start with
 # a dash (--end-time -1 is refused as not > 0, not taken for a flag)
 VALUE_FLAGS = ("--out", "--end-time", "--set", "--preset", "--checkpoint-wall", "--progress-every",
-               "--half-width", "--median-window", "--impulsive-window", "--threshold")
+               "--half-width", "--median-window", "--impulsive-window", "--threshold", "--cells", "--dx")
 PETSC_HELP = """PETSc flags: words with a single dash and their values go to PETSc untouched, e.g.
   -ksp_type cg -pc_type gamg -ksp_rtol 1e-6 -ksp_monitor -log_view :log.txt
 (checked before anything is written: a misspelt or unknown PETSc option is refused)."""
@@ -138,6 +140,16 @@ def _number_type(zero_ok=False):
     return parse_number
 
 
+def _cells(text):
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 10:
+        raise argparse.ArgumentTypeError(f"must be at least 10, got {n}")
+    return n
+
+
 def _preset(text):
     if text not in preset_names():
         raise argparse.ArgumentTypeError(f"must be one of {', '.join(preset_names())}, got {text!r}")
@@ -180,6 +192,18 @@ def build_parser():
                 needs={"CASE": "a case file is needed"})
     p.add_argument("case", metavar="CASE", help="the case file (TOML)")
     _case_flags(p)
+    p = command("estimate", "the flume by the 1D shallow-water equations in seconds: gauges, depth and "
+                            "quasi-static pressure at the wall (a cross-check, no MPI)",
+                needs={"CASE": "a case file is needed"})
+    p.add_argument("case", metavar="CASE", help="the case file (TOML) of a flume")
+    p.add_argument("--out", metavar="DIR", help="write estimate.json and estimate.h5 here (replacing an earlier "
+                                                "estimate's); without it, the table only")
+    p.add_argument("--end-time", type=_number_type(), metavar="T", help="simulated end time (s), instead of time.end")
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--cells", type=_cells, metavar="N", help="cells over the flume's length")
+    size.add_argument("--dx", type=_number_type(), metavar="DX", help="cell width (m; default 0.02)")
+    p.add_argument("--set", action="append", default=[], metavar="SEC.KEY=VALUE",
+                   help="override one key of the case file (repeatable; TOML value, e.g. wavemaker.stroke=3)")
     p = command("report", "figures and report.md of a run folder (of a folder of runs: the sweep report)",
                 needs={"DIR": "a run folder is needed"})
     p.add_argument("case", metavar="DIR", help="a run's --out folder, or a folder of them")
@@ -224,6 +248,7 @@ def parse(argv):
         ours[0] = "--help"
     ns, extra = PARSER.parse_known_args(_join_values(ours))
     opts = {"case": None, "out": None, "overwrite": False, "end_time": None, "set": [], "preset": None,
+            "cells": None, "dx": None,
             "restart": False, "checkpoint_wall": None, "progress_every": 30.0, **vars(ns), "petsc": petsc}
     if ns.version:
         return {**opts, "cmd": "version"}
@@ -264,6 +289,8 @@ def main(argv=None):
             if is_rank0():
                 print(text)
             return 0
+        if opts["cmd"] == "estimate":
+            return run_estimate(case, opts)
     except (UsageError, CaseError) as e:
         return error(str(e))
     except SystemExit as e:                    # --help: printed, exit 0

@@ -16,7 +16,7 @@ from xml.sax.saxutils import quoteattr, escape
 import h5py
 import numpy as np
 
-__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "read_probes", "fsync_path"]
+__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "write_h5_atomic", "read_probes", "fsync_path"]
 
 # the far wall's force record (measure/wall_force.py): /force/<name>
 FORCE_NAMES = ("Fx", "moment")
@@ -77,6 +77,32 @@ def write_text_atomic(path, text: str):
 def write_json_atomic(path, data: dict):
     """JSON (indent 2) written atomically; numpy scalars/arrays become plain numbers/lists."""
     _replace_atomic(path, _dumps(data, indent=2) + "\n")
+
+
+def write_h5_atomic(path, datasets: dict, attrs: dict | None = None, units: dict | None = None):
+    """An HDF5 file written atomically: {"/group/name": array} to a temp file, fsync, os.replace.
+    units: {"/group/name": "m"} stored as each dataset's `units` attribute; attrs as _set_attrs."""
+    path = os.fspath(path)
+    tmp = f"{path}.tmp{os.getpid()}"
+    try:
+        with h5py.File(tmp, "w", track_order=True) as f:
+            _set_attrs(f, attrs or {})
+            for name, data in datasets.items():
+                grp = f
+                *parents, leaf = name.strip("/").split("/")
+                for p in parents:      # groups keep the caller's order (track_order), as ProbeWriter's
+                    grp = grp[p] if p in grp else grp.create_group(p, track_order=True)
+                d = grp.create_dataset(leaf, data=np.asarray(data))
+                if units and name in units:
+                    d.attrs["units"] = units[name]
+        fsync_path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
 
 
 def _set_attrs(h5obj, attrs: dict):

@@ -21,10 +21,11 @@ COARSE = ["--set", f"particles.l0={0.146 / 8}"]
 PLAIN = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root")}   # a plain shell
 MPI_ROOT = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
 FLAGS = {
-    None: ["run", "check", "report", "stabilize", "tradeoff", "--version"],
+    None: ["run", "check", "estimate", "report", "stabilize", "tradeoff", "--version"],
     "run": ["CASE", "--out", "--overwrite", "--end-time", "--set", "--preset", "--checkpoint-wall", "--restart",
             "--progress-every", "-ksp_type"],
     "check": ["CASE", "--set", "--preset"],
+    "estimate": ["CASE", "--out", "--end-time", "--cells", "--dx", "--set"],
     "report": ["DIR", "--out"],
     "stabilize": ["RECORD.csv", "--out", "--half-width", "--median-window", "--impulsive-window", "--threshold"],
     "tradeoff": ["--quick", "--out", "--ranks", "--scenarios", "--repeat", "--resume", "--overwrite", "--dry-run"],
@@ -92,6 +93,8 @@ def test_version_without_installed_metadata_reads_pyproject(monkeypatch):
     (["run", DAM, "--out", "o", "--progress-every", "often"], ["--progress-every: expected a number"]),
     (["stabilize", "r.csv", "--out", "o.csv", "--threshold", "-5"], ["--threshold: must be > 0"]),
     (["check", DAM, "--preset", "quick"], ["--preset: must be one of none, fast"]),
+    (["estimate", DAM, "--cells", "many"], ["--cells: expected a whole number"]),
+    (["estimate", DAM, "--dx", "-0.1"], ["--dx: must be > 0"]),
 ])
 def test_bad_flags_are_one_line_exit_2(capsys, tmp_path, monkeypatch, args, fragments):
     monkeypatch.chdir(tmp_path)

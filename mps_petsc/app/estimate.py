@@ -72,6 +72,8 @@ def table(s):
         tn = s["tanimoto"]
         lines.append(f"incident a_I = {tn['a_i']:.3f} m: Tanimoto p1 = 2.2 rho g a_I = {tn['p1_pa'] / 1e3:.2f} kPa; "
                      f"(rho g h - still) / p1 = {tn['ratio']:.2f}")
+    if s["front_offshore_ratio"] is not None:
+        lines.append(f"shoaling: front crest / a_I = {s['front_offshore_ratio']:.2f}")
     if w["overtopped"]:
         lines.append(f"OVERTOPPED: the wall depth passed the {w['height']:g} m wall at t = {w['overtop_time']:.2f} s "
                      f"(the model's wall has no top: the water piles on above it)")

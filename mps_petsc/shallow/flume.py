@@ -1,7 +1,7 @@
 """A flume case by the shallow-water equations: the case's bed, piston, gauges and wall.
 
 The piston is a moving boundary, not a flux at x = 0: the water lies between the piston face X(t) and
-the wall, the mesh between the piston and the toe of the beach stretching with it (its cells stay on
+the wall, the mesh between the piston and the beach stretching with it (its cells stay on
 the flat bed, where the bed under a moving cell does not change) and the cells over the beach fixed.
 So the water's volume stays what it was, and the volume above the still water is h X(t) to rounding,
 however long the stroke. A flux h X'(t) through a fixed x = 0 would add the water of a column of the
@@ -28,6 +28,7 @@ from ..scene.wavemaker import make_wavemaker
 
 DX = 0.02            # m: the default cell (2,000 cells over the 40 m flume)
 MIN_MOVING_SHARE = 0.25   # the moving cells may shrink to this share of their width at rest
+MIN_CELLS = 10
 
 
 class Unsupported(ValueError):
@@ -50,14 +51,18 @@ class Flume:
         if cells is not None:
             dx = self.length / cells
         dx = DX if dx is None else dx
-        # the cells that move with the piston: [X(t), toe], the flat bed
-        self.toe = min(sc.flat, self.length)
-        self.n_moving = max(3, round(self.toe / dx))
-        n_fixed = round((self.length - self.toe) / dx)
-        if self.n_moving + n_fixed < 3:
-            raise Unsupported("--dx", f"{dx:g} m leaves fewer than 3 cells in the {self.length:g} m flume")
+        if self.length / dx < MIN_CELLS - 0.5:
+            raise Unsupported("--dx", f"{dx:g} m leaves fewer than {MIN_CELLS} cells in the {self.length:g} m flume")
+        # fixed cells of width dx from the wall back over the beach; the cells from the piston to
+        # `reach` (on the flat bed, at most a cell short of its end) move with the piston
+        flat = min(sc.flat, self.length)
+        n_fixed = math.ceil((self.length - flat) / dx - 1e-9)
+        self.reach = self.length - n_fixed * dx
+        if self.reach < 0.5 * flat:                   # cells as coarse as the flat bed: split at its end
+            n_fixed, self.reach = max(1, round((self.length - flat) / dx)), flat
+        self.n_moving = max(3, round(self.reach / dx))
         self.xi = np.linspace(0.0, 1.0, self.n_moving + 1)
-        self.fixed = np.linspace(self.toe, self.length, n_fixed + 1)[1:] if n_fixed else np.empty(0)
+        self.fixed = np.linspace(self.reach, self.length, n_fixed + 1)[1:] if n_fixed else np.empty(0)
         xe = self.edges(0.0)
         xc = 0.5 * (xe[1:] + xe[:-1])
         bed = sc.bed_height(xc)
@@ -78,22 +83,24 @@ class Flume:
         return self.length / self.cells
 
     def edges(self, X):
-        """The mesh with the piston face at X: uniform between it and the toe, fixed over the beach."""
-        return np.concatenate([X + (self.toe - X) * self.xi, self.fixed])
+        """The mesh with the piston face at X: uniform between it and `reach`, fixed beyond."""
+        return np.concatenate([X + (self.reach - X) * self.xi, self.fixed])
 
     def displacement(self, t):
         return float(self.piston.displacement(t)) if self.piston else 0.0
 
     def check_stroke(self, end):
-        """The moving cells must keep a share of their width: refuse a stroke that nearly reaches the toe."""
+        """The moving cells must keep a share of their width: refuse a stroke that nearly reaches the beach."""
         x_max = float(np.max(self.piston.displacement(np.linspace(0.0, end, 20001)))) if self.piston else 0.0
-        if self.toe - x_max < MIN_MOVING_SHARE * self.toe:
-            raise Unsupported("wavemaker.stroke", f"the piston reaches {x_max:.3g} m, within "
-                              f"{MIN_MOVING_SHARE:g} of the {self.toe:g} m flat bed's end: the estimate's "
-                              f"moving mesh (the cells on the flat bed) would collapse")
+        if self.reach - x_max < MIN_MOVING_SHARE * self.reach:
+            raise Unsupported("wavemaker.stroke", f"the piston reaches {x_max:.3g} m along the {self.scene.flat:g} m "
+                              f"flat bed: the estimate's moving cells, between it and the beach, would shrink below "
+                              f"{MIN_MOVING_SHARE:.0%} of their width (keep the travel below "
+                              f"{(1 - MIN_MOVING_SHARE) * self.reach:.3g} m)")
 
-    def run(self, end):
-        """Advance from rest to `end` (s); returns the time series (t, X, eta per gauge, wall depth)."""
+    def run(self, end, on_step=None):
+        """Advance from rest to `end` (s); returns the time series (t, X, eta per gauge, wall depth).
+        on_step(flume, X): called after every step (the tests' checks)."""
         self.check_stroke(end)
         sw = self.sw
         started = time.perf_counter()
@@ -108,6 +115,8 @@ class Flume:
             xs.append(X)
             etas.append(self._eta(X))
             walls.append(self._wall())
+            if on_step is not None:
+                on_step(self, X)
         self.runtime = time.perf_counter() - started
         return {"t": np.array(ts), "X": np.array(xs), "eta": np.array(etas).reshape(len(ts), self.gx.size),
                 "wall_depth": np.array(walls)}
@@ -170,8 +179,8 @@ class Flume:
         if a_i is not None and a_i > 1e-3 * self.depth:     # a wave, not rounding
             p1 = float(formulas.tanimoto_profile(0.0, a_i, rho, g))
             out["tanimoto"] = {"a_i": a_i, "p1_pa": p1, "ratio": (p_foot - rho * g * still_wall) / p1}
-        if "front" in gauges and "offshore" in gauges and gauges["offshore"]["max_eta"] > 1e-3 * self.depth:
-            out["front_offshore_ratio"] = gauges["front"]["max_eta"] / gauges["offshore"]["max_eta"]
+        if "front" in gauges and out["tanimoto"]:   # the shoaling: the front's crest over the incident one
+            out["front_offshore_ratio"] = gauges["front"]["max_eta"] / a_i
         return out
 
 

@@ -99,12 +99,13 @@ def test_piston_volume_is_h_times_its_stroke_and_the_wall_keeps_it():
 
 
 def test_the_piston_makes_the_simple_wave():
-    """The seed's 4 m stroke in 1 m of water: the crest at the toe, 10 m out, is the shallow-water
-    simple wave's, sqrt(g (h + eta)) = sqrt(g h) + u_p / 2 (0.441 m; measured 0.447, 1.4 % high).
-    A flux h X' through a fixed x = 0 would add the column's extra height times the stroke."""
-    s, _, _ = estimate(load_case(SEED), end=6.0, dx=0.05)
+    """The seed's 4 m stroke in 1 m of water, the bed flat to the wall: the crest 10 m out is the
+    shallow-water simple wave's, sqrt(g (h + eta)) = sqrt(g h) + u_p / 2 (0.4415 m; measured 0.4409).
+    A flux (h + eta) X' through a fixed x = 0 would put a third more water in on the out-stroke."""
+    case = load_case(SEED, ["scene.flat_length=40.0"])
+    s, _, _ = estimate(case, end=8.0, dx=0.05)
     crest = formulas.simple_wave_crest(1.0, 4.0, 10.0)
-    assert s["gauges"]["offshore"]["max_eta"] == pytest.approx(crest, rel=0.03)
+    assert s["gauges"]["offshore"]["max_eta"] == pytest.approx(crest, rel=0.01)
 
 
 def test_long_wave_on_a_flat_bed_doubles_at_the_wall():

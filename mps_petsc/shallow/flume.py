@@ -4,16 +4,18 @@ The piston is a moving boundary, not a flux at x = 0: the water lies between the
 the wall, the mesh between the piston and the beach stretching with it (its cells stay on
 the flat bed, where the bed under a moving cell does not change) and the cells over the beach fixed.
 So the water's volume stays what it was, and the volume above the still water is h X(t) to rounding,
-however long the stroke. A flux h X'(t) through a fixed x = 0 would add the water of a column of the
-piston's own depth (h + eta), too much by the stroke times the elevation there, 20 % of the seed's
-4 m stroke for its 0.4 m crest.
+however long the stroke. A piston flux (h + eta) X'(t) through a fixed x = 0 would add the integral of
+eta dX besides: in the seed case (4 m stroke, 0.44 m crest at the piston) 1.37 m^3/m on the way out,
+a third more than h S = 4 m^3/m, and 1.09 m^3/m more on the way back (the water at the piston is
+below the still level then), 2.5 m^3/m the flume would keep after the stroke (measured on this
+solution's piston face).
 
 Reported, as the MPS run reports them (post/analysis.py): the gauges' surface elevation above the
 still water (over a dry bed, the bed's height above it), the depth at the wall face (the wall
 Riemann problem of the last cell, above the wall foot) with its quasi-static pressure rho g h at the
 foot and force rho g h^2 / 2 per metre, the impact (the wall depth's first rise by 5 % of its range),
-the incident amplitude a_I (the offshore crest before the reflection can return) and Tanimoto's
-p1 = 2.2 rho g a_I. The wall has no top in the model: water above wall_height is reported as
+the incident amplitude a_I (the offshore crest before the reflection can return), Tanimoto's
+p1 = 2.2 rho g a_I and the shoaling, the front gauge's crest over a_I. The wall has no top in the model: water above wall_height is reported as
 overtopping, not spilled.
 """
 import math

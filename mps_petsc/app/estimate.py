@@ -36,8 +36,11 @@ def run_estimate(case, opts):
     summary = {"case": case["case"]["name"], "case_file": os.fspath(path), **summary}
     print(table(summary))
     if out:
-        os.makedirs(out, exist_ok=True)
-        write(out, case, summary, series, flume)
+        try:
+            os.makedirs(out, exist_ok=True)
+            write(out, case, summary, series, flume)
+        except OSError as e:
+            raise UsageError(f"--out {out}: cannot write the estimate ({e.strerror or e})") from None
         print(f"estimate in {out}: estimate.json, estimate.h5")
     return 0
 

@@ -156,6 +156,7 @@ def test_cli_estimate_writes_its_files(tmp_path):
     (os.path.join(CASES, "dam_break.toml"), [], ["dam_break.toml: scene.kind:", "needs a flume"]),
     (SEED, ["--cells", "5"], ["--cells", "at least 10"]),
     (SEED, ["--dx", "0.1", "--cells", "100"], ["not allowed with"]),
+    (SEED, ["-ksp_type", "cg"], ["-ksp_type: a PETSc flag"]),
 ])
 def test_cli_estimate_bad_input_is_one_line_exit_2(tmp_path, case, args, fragments):
     out = tmp_path / "out"

@@ -18,6 +18,8 @@ MAX_CELLS = 200_000
 
 def run_estimate(case, opts):
     path = opts["case"]
+    if opts.get("petsc"):
+        raise UsageError(f"{opts['petsc'][0]}: a PETSc flag, and the estimate runs no PETSc")
     length = case["scene"].get("length") or 0.0
     cells, dx = opts.get("cells"), opts.get("dx")
     n = cells if cells else (length / dx if dx else 0)

@@ -2,14 +2,13 @@
 
 Prints the gauge maxima, the depth at the wall, its quasi-static pressure rho g h at the foot, the
 force rho g h^2 / 2 and Tanimoto's p1 beside them. With --out DIR, writes DIR/estimate.json (the
-table) and DIR/estimate.h5 (/time, /piston, /eta/<gauge>, /wall/depth, /wall/pressure_foot,
-/wall/force), each atomically (output/hdf5.py); files of an earlier estimate there are replaced.
+table) and DIR/estimate.h5 (the time series; shallow/files.py); an earlier estimate's are replaced.
 The case's time.dt is not used: the scheme takes its own CFL steps (shallow/solver.py).
 """
 import os
 
 from ..case.schema import CaseError
-from ..output.hdf5 import write_h5_atomic, write_json_atomic
+from ..shallow.files import write
 from ..shallow.flume import Unsupported, estimate
 from .errors import UsageError
 
@@ -45,19 +44,6 @@ def run_estimate(case, opts):
             raise UsageError(f"--out {out}: cannot write the estimate ({e.strerror or e})") from None
         print(f"estimate in {out}: estimate.json, estimate.h5")
     return 0
-
-
-def write(out, case, summary, series, flume):
-    rho, g = flume.rho, flume.g
-    hw = series["wall_depth"]
-    data = {"/time": series["t"], "/piston": series["X"]}
-    for k, q in enumerate(flume.gauges):
-        data[f"/eta/{q['name']}"] = series["eta"][:, k]
-    data.update({"/wall/depth": hw, "/wall/pressure_foot": rho * g * hw, "/wall/force": 0.5 * rho * g * hw ** 2})
-    units = {"/time": "s", "/piston": "m", "/wall/depth": "m", "/wall/pressure_foot": "Pa", "/wall/force": "N/m",
-             **{f"/eta/{q['name']}": "m" for q in flume.gauges}}
-    write_h5_atomic(os.path.join(out, "estimate.h5"), data, attrs={"case": case, "summary": summary}, units=units)
-    write_json_atomic(os.path.join(out, "estimate.json"), summary)
 
 
 def table(s):

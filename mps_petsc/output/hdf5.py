@@ -16,7 +16,8 @@ from xml.sax.saxutils import quoteattr, escape
 import h5py
 import numpy as np
 
-__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "write_h5_atomic", "read_probes", "fsync_path"]
+__all__ = ["ProbeWriter", "SnapshotWriter", "write_json_atomic", "write_h5_atomic", "read_h5", "read_probes",
+           "fsync_path"]
 
 # the far wall's force record (measure/wall_force.py): /force/<name>
 FORCE_NAMES = ("Fx", "moment")
@@ -103,6 +104,15 @@ def write_h5_atomic(path, datasets: dict, attrs: dict | None = None, units: dict
         except FileNotFoundError:
             pass
         raise
+
+
+def read_h5(path) -> tuple[dict, dict]:
+    """A file of write_h5_atomic's, back: ({"/group/name": array}, the root attributes as _get_attrs)."""
+    data = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: data.__setitem__("/" + name, obj[()])
+                     if isinstance(obj, h5py.Dataset) else None)
+        return data, _get_attrs(f)
 
 
 def _set_attrs(h5obj, attrs: dict):

@@ -1,28 +1,19 @@
 """The flume at a coarse resolution (l0 = 0.1 m, 2 ranks): the piston's wave against shallow-water
-theory, arrival speeds, the stabilized wall probes, the summary and the report; the stabilize command."""
+theory, arrival speeds, the stabilized wall probes, the summary and the report; the stabilize command.
+The run is conftest's `flume` fixture."""
 import json
 import math
-import os
 
 import h5py
 import numpy as np
 import pytest
 
-from conftest import CASES, mps_flume
+from conftest import mps_flume
 from figures import RAW_GREY, TAB_GREEN, TAB_RED, WALL_GREY, check_png, colour_pixels
 from mps_petsc.post import formulas
 from mps_petsc.output.hdf5 import read_probes
 
 G = 9.81
-
-
-@pytest.fixture(scope="module")
-def flume(tmp_path_factory):
-    out = tmp_path_factory.mktemp("flume")
-    r = mps_flume("run", os.path.join(CASES, "flume_s30_T10.toml"), "--out", out, "--set", "particles.l0=0.1",
-                  "--set", "time.dt=0.005", "--set", "output.interval=1.0", "--end-time", "14.0", ranks=2)
-    assert r.returncode == 0, r.stderr
-    return out
 
 
 def test_offshore_crest_matches_simple_wave_theory(flume):
@@ -98,6 +89,7 @@ def test_report_from_the_run(flume, tmp_path):
     assert colour_pixels(rep / "snapshot_impact.png", WALL_GREY) > 5000
     md = (tmp_path / "rep" / "report.md").read_text()
     assert "Missing" not in md and "## Wall force" in md and "Collision model at walls" in md
+    assert "## Shallow-water cross-check" in md and "| largest depth at the wall (m) |" in md
 
 
 def test_wall_force_of_the_flume(flume):

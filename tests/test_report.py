@@ -133,6 +133,8 @@ def test_full_flume_report(tmp_path, drawn):
     for name in RUN_FIGS:
         assert f"]({name})" in md
     assert "Missing" not in md and "could not be drawn" not in md
+    # a flume summary without the case in probes.h5: the cross-check says why it has no estimate
+    assert "## Shallow-water cross-check\n\nNo estimate: probes.h5 holds no case to solve.\n" in md
 
     with h5py.File(run / "probes.h5") as f:
         t, raw = f["time"][:], f["pressure/bottom"][:]
@@ -225,6 +227,7 @@ def test_report_of_non_flume_run_without_particles(tmp_path):
     assert files == ["fig04_bottom_pressure.png", "fig09_wave_heights.png", "report.md"]
     md = (tmp_path / "report" / "report.md").read_text()
     assert "flume summary" in md and "particles.h5" in md and "could not be drawn" not in md
+    assert "Shallow-water" not in md          # neither a flume summary nor a case: no cross-check
 
 
 def test_sweep_report(tmp_path, drawn):

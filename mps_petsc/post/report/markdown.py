@@ -6,6 +6,7 @@ import os
 from .figures import FIG04, FIG09, FIG10, FIG11, SNAP, _fig_bottom, _fig_gauges, _fig_profile, _fig_profiles, _fig_snapshot
 from .. import plotting
 from .buffered import buffer_md
+from .estimate import FIG as FIG13, estimate_md, fig_estimate, load as load_estimate
 from .. import force as wall_force
 from .common import _dict, _fmt, _kpa, _md_table, _num, _probe_info, _read_run, _slope_label
 
@@ -85,9 +86,11 @@ def _report_md(run, figures):
                 FIG10: "Pressure profile at impact + 1 s with design-formula profiles",
                 FIG11: "Stage-2 pressure profiles after impact",
                 SNAP: "Particles near the wall, fluid coloured by pressure",
-                wall_force.FIG: "Force and overturning moment per metre on the far wall: raw, stage-1, stage-2"}
+                wall_force.FIG: "Force and overturning moment per metre on the far wall: raw, stage-1, stage-2",
+                FIG13: "The gauge nearest the wall: MPS and the shallow-water estimate"}
     L += wall_force.force_md(run)
     L += buffer_md(run)
+    L += estimate_md(run)
     if figures:
         L += ["## Figures", ""]
         for name in figures:
@@ -102,10 +105,12 @@ def write_report(run_dir, out_dir) -> list[str]:
     """Figures and report.md for one run folder into out_dir (created); returns the file names written."""
     run = _read_run(run_dir)
     os.makedirs(out_dir, exist_ok=True)
+    run["estimate"] = load_estimate(run)     # before the figures: fig13 draws it
     written = []
     for name, fn in ((FIG04, _fig_bottom), (FIG09, _fig_gauges), (FIG10, _fig_profile),
                      (FIG11, _fig_profiles), (SNAP, _fig_snapshot),
-                     (wall_force.FIG, lambda r, path: wall_force.fig_force(r, path, plotting.pyplot()))):
+                     (wall_force.FIG, lambda r, path: wall_force.fig_force(r, path, plotting.pyplot())),
+                     (FIG13, fig_estimate)):
         try:
             ok = fn(run, os.path.join(out_dir, name))
         except Exception as e:  # noqa: BLE001 - one bad data set must not cost the whole report

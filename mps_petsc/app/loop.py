@@ -46,7 +46,7 @@ def _prepare_out(out, overwrite):
         return f"--out {out}: cannot write there ({e.strerror})"
     if overwrite:
         for name in ("probes.h5", "particles.h5", "particles.xdmf", "summary.json", "checkpoint.h5",
-                     "checkpoint.h5.tmp"):
+                     "checkpoint.h5.tmp", "estimate.json", "estimate.h5"):  # (the report's estimate: of the old run)
             if os.path.exists(os.path.join(out, name)):
                 os.remove(os.path.join(out, name))
     return None

@@ -5,7 +5,7 @@ import os
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 DAM = os.path.join(CASES, "dam_break.toml")
 COARSE = ["--set", f"particles.l0={0.146 / 8}"]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import mps_flume
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 RHO, G = 1000.0, 9.81
 DEPTH = 0.5

@@ -11,7 +11,7 @@ import pytest
 from conftest import mps_flume
 from figures import RAW_GREY, TAB_GREEN, TAB_RED, WALL_GREY, check_png, colour_pixels
 from mps_petsc.post import formulas
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 G = 9.81
 

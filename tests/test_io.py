@@ -10,7 +10,9 @@ import h5py
 import numpy as np
 import pytest
 
-from mps_petsc.output.hdf5 import ProbeWriter, SnapshotWriter, read_probes, write_json_atomic
+from mps_petsc.output.atomic import write_json_atomic
+from mps_petsc.output.probes import ProbeWriter, read_probes
+from mps_petsc.output.snapshots import SnapshotWriter
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -70,7 +72,7 @@ def test_probe_killed_writer(tmp_path):
         import os, signal, sys
         import numpy as np
         sys.path.insert(0, {str(ROOT)!r})
-        from mps_petsc.output.hdf5 import ProbeWriter
+        from mps_petsc.output.probes import ProbeWriter
         w = ProbeWriter({str(path)!r}, ["P1", "P2", "P3"], ["G1", "G2"], True, {{"k": {{"v": 1}}}})
         for i in range(510):
             w.append(i * 0.01, np.arange(3.0) + i, np.arange(2.0) - i, float(i))

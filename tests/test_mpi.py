@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 RUNS = {
     "dam_break": ["dam_break.toml", "--set", "particles.l0=0.0146", "--end-time", "0.05"],

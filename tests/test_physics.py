@@ -8,7 +8,7 @@ import pytest
 
 from conftest import CASES, REFERENCE, mps_flume
 from dam_break_reference import impact_mean_pressure, martin_moyce_arrival, surge_stagnation_pressure
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 from mps_petsc.post.validation import front_errors, hydrostatic_error, load_martin_moyce
 
 RHO, G = 1000.0, 9.81

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from conftest import CASES, MPS, ROOT, mps_flume
-from mps_petsc.output.hdf5 import ProbeWriter, SnapshotWriter, read_probes
+from mps_petsc.output.probes import ProbeWriter, read_probes
+from mps_petsc.output.snapshots import SnapshotWriter
 
 # the dam break with a probe at the foot of the back wall, under the collapsing column: its
 # pressure changes from the first step (the far wall is reached only near t = 0.22 s)

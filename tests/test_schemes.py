@@ -6,7 +6,7 @@ import pytest
 
 from conftest import mps_flume
 from mps_petsc.case.schema import CaseError, load_case
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 STILL = """
 [case]

@@ -13,7 +13,7 @@ import pytest
 
 from conftest import CASES, mps_flume
 from dam_break_reference import impact_mean_pressure, martin_moyce_arrival, surge_stagnation_pressure
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 
 RHO, G = 1000.0, 9.81
 TANK = os.path.join(CASES, "hydrostatic.toml")

@@ -11,7 +11,7 @@ import pytest
 
 from conftest import CASES, mps_flume
 from mps_petsc.measure.wall_force import wall_force_sums
-from mps_petsc.output.hdf5 import ProbeWriter, read_probes
+from mps_petsc.output.probes import ProbeWriter, read_probes
 from mps_petsc.particles import DUMMY, FLUID, WALL
 from mps_petsc.post.force import analyze_force
 from mps_petsc.post.report import write_report

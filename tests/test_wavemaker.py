@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 from mps_petsc.case.schema import CaseError, load_case
 from mps_petsc.scene.wavemaker import Piston, Regular, Solitary
 

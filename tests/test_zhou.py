@@ -6,7 +6,7 @@ import os
 import pytest
 
 from conftest import CASES, REFERENCE, mps_flume
-from mps_petsc.output.hdf5 import read_probes
+from mps_petsc.output.probes import read_probes
 from mps_petsc.tools import zhou
 
 

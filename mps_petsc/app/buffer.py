@@ -2,14 +2,15 @@
 
 Writes DIR/buffer/ (or --out): buffer.csv (time, applied and transmitted force per metre for each pad),
 buffer.json (the table) and buffer.png; prints the table. The table and the records are written
-atomically (output/hdf5.py, post/plotting.py), so an interrupted command leaves none half-written.
+atomically (output/atomic.py, post/plotting.py), so an interrupted command leaves none half-written.
 """
 import csv
 import io
 import json
 import os
 
-from ..output.hdf5 import read_probes, write_json_atomic, write_text_atomic
+from ..output.atomic import write_json_atomic, write_text_atomic
+from ..output.probes import read_probes
 from ..post import buffer
 from ..post.plotting import pyplot, save
 from .errors import UsageError

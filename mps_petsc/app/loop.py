@@ -12,7 +12,9 @@ from mpi4py import MPI
 
 from ..case import budget
 from ..output import checkpoint
-from ..output.hdf5 import ProbeWriter, SnapshotWriter, write_json_atomic
+from ..output.atomic import write_json_atomic
+from ..output.probes import ProbeWriter
+from ..output.snapshots import SnapshotWriter
 from ..post.analysis import analyze
 from ..post.force import analyze_force
 from ..simulation.step import RunError, Simulation, warm_up

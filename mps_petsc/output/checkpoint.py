@@ -21,7 +21,8 @@ import time
 import h5py
 import numpy as np
 
-from .hdf5 import fsync_path, probe_series
+from .atomic import fsync_path
+from .probes import probe_series
 from ..parallel.comm import allreduce_max
 from ..particles import FIELDS, Particles
 

@@ -17,7 +17,7 @@ import h5py
 import numpy as np
 
 from . import formulas, stabilization
-from ..output.hdf5 import read_probes
+from ..output.probes import read_probes
 
 
 def _at(t, series, when):

@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 
 from . import stabilization
-from ..output.hdf5 import FORCE_NAMES, FORCE_UNITS, read_probes
+from ..output.probes import FORCE_NAMES, FORCE_UNITS, read_probes
 
 GROUP = "force_stabilized"
 STAGES = ("mean", "band_min", "band_max", "median")

@@ -3,7 +3,7 @@ import csv
 
 import numpy as np
 
-from ..output.hdf5 import read_probes
+from ..output.probes import read_probes
 
 
 def load_martin_moyce(path, series=2.25):

@@ -1,10 +1,10 @@
 """The estimate's files in a folder: estimate.json (the summary) and estimate.h5 (/time, /piston,
 /eta/<gauge>, /wall/depth, /wall/pressure_foot, /wall/force; attributes case and summary), each written
-atomically (output/hdf5.py), an earlier estimate's replaced. `mps-flume estimate --out DIR` writes them;
+atomically (output/atomic.py), an earlier estimate's replaced. `mps-flume estimate --out DIR` writes them;
 the report writes them into a run folder and reads them back there instead of solving again."""
 import os
 
-from ..output.hdf5 import read_h5, write_h5_atomic, write_json_atomic
+from ..output.atomic import read_h5, write_h5_atomic, write_json_atomic
 
 JSON, H5 = "estimate.json", "estimate.h5"
 

@@ -83,7 +83,7 @@ def martin_moyce_values():
 
 
 def dam_values(results):
-    from ..output.hdf5 import read_probes
+    from ..output.probes import read_probes
     from ..post.validation import front_errors, load_martin_moyce
     mm = load_martin_moyce(tradeoff.MARTIN_MOYCE)
     q = {f"front Z at T = {T:g}": [] for T in FRONT_T}

@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from ..output.hdf5 import read_probes
+from ..output.probes import read_probes
 
 PROBES = ("bed10", "bed20", "bed30", "bottom")
 

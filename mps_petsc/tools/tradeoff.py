@@ -229,7 +229,7 @@ def run_row(row, case_path, out, timeout):
 
 def measure(row, out, summary, case_path):
     """Each scenario's own errors (before the finest-run comparisons, which need every row)."""
-    from ..output.hdf5 import read_probes
+    from ..output.probes import read_probes
     from ..post.validation import front_errors, load_martin_moyce, wall_force_error
     probes = os.path.join(out, "probes.h5")
     try:

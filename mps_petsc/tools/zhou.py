@@ -11,7 +11,7 @@ import os
 
 import numpy as np
 
-from ..output.hdf5 import read_probes
+from ..output.probes import read_probes
 from ..post.plotting import pyplot
 
 H = 0.6              # m, column height

@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 
 from .. import force as wall_force
-from ...output.hdf5 import read_probes
+from ...output.probes import read_probes
 
 RHO, G = 1000.0, 9.81
 STAGE_KEYS = ("mean", "band_min", "band_max", "median")

@@ -21,7 +21,7 @@ a bar on a terminal, one line every --progress-every S seconds in a batch log (0
 Words that start with a single dash (-ksp_type cg, -pc_type gamg, -log_view) go to PETSc
 untouched (split_petsc, before argparse sees the rest; -h stays ours). Bad input gives one line
 `error: ...` on rank 0 and exit 2 (Parser.error raises UsageError; main prints it), a run that goes
-wrong exit 3. `tradeoff` parses its own flags (tools/tradeoff.py): main hands it the rest as it is.
+wrong exit 3. `tradeoff` parses its own flags (tools/tradeoff/cli.py): main hands it the rest as it is.
 """
 import argparse
 import importlib.metadata
@@ -270,7 +270,7 @@ def parse(argv):
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
     if argv[:1] == ["tradeoff"] and not set(HELP) & set(argv[1:]):
-        return tradeoff.main(argv[1:])          # a sweep of runs: its own flags (tools/tradeoff.py)
+        return tradeoff.main(argv[1:])          # a sweep of runs: its own flags (tools/tradeoff/cli.py)
     try:
         opts = parse(argv)
         if opts["cmd"] == "version":

@@ -117,7 +117,7 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["collision"] == {"enabled": True, "distance": 0.5, "wall_distance": 0.5,
                                  "restitution": 0.2}
     assert case["time"]["courant_max"] == 0.2
-    assert case["solver"] == {"options": "", "pc_reuse": 1}
+    assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5}
     assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}
     assert case["probes"] == {"front": False, "wall_force": False, "pressure": [], "gauge": []}
     for section, key, kind in [("physics", "rho", float), ("mps", "beta", float),

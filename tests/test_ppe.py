@@ -115,6 +115,33 @@ def test_preconditioner_reuse_rebuilds_every_n_solves(system):
         B.destroy()
 
 
+def test_preconditioner_rebuilt_at_new_layout_and_when_stale(system):
+    """A new row numbering (new_layout, called at every halo build) rebuilds the preconditioner at
+    the next solve; so does a solve whose iterations grew past pc_rebuild_growth times those of
+    the first solve with it: here a matrix whose diagonal moves away from the one the AMG
+    hierarchy was built for."""
+    sim, A, rhs, solved = system
+    from mps_petsc.solver.ppe import PressureSolver
+    solver = PressureSolver(sim.comm, pc_reuse=100, rebuild_growth=1.5)
+    solver.solve(A, rhs, np.zeros(rhs.size))
+    solver.solve(A, rhs, np.zeros(rhs.size))
+    assert solver.setups == 1
+    solver.new_layout()
+    solver.solve(A, rhs, np.zeros(rhs.size))
+    assert solver.setups == 2
+    first = solver._first_its
+    # the same hierarchy for a matrix far from its own: iterations grow, and the next solve rebuilds
+    B = A.copy()
+    d = B.getDiagonal()
+    d.setArray(d.getArray() * np.linspace(1.0, 30.0, d.getLocalSize()))
+    B.setDiagonal(d)
+    _, its = solver.solve(B, rhs, np.zeros(rhs.size))
+    assert solver.setups == 2 and its > 1.5 * first, (its, first)
+    solver.solve(B, rhs, np.zeros(rhs.size))
+    assert solver.setups == 3
+    B.destroy()
+
+
 def test_blocks_do_not_depend_on_chunks(system):
     """The PPE rows written in chunks (one per numba thread) close up into the blocks one chunk
     writes: both MPIAIJ blocks, with the rank's columns split off as on a middle rank."""

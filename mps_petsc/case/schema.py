@@ -195,9 +195,11 @@ SCHEMA = {
     },
     "solver": {
         "options": Key(str, ""),           # PETSc options; the command line wins
-        # rebuild the preconditioner every N steps (1: every step); a new row layout (particles
-        # moving between ranks, rebalancing) always rebuilds it
+        # one preconditioner serves at most N solves (1: a new one every step), and is rebuilt
+        # sooner once a solve takes more than pc_rebuild_growth times the iterations of the first
+        # solve with it; a halo build (new row numbering) always rebuilds it
         "pc_reuse": Key(int, 1, Range(">= 1")),
+        "pc_rebuild_growth": Key(float, 1.5, Range(">= 1")),
     },
     "wavemaker": {
         # the left wall as a piston (scene/wavemaker.py): "piston" X(t) = (S/2)(1 - cos 2 pi t / T) for

@@ -95,7 +95,7 @@ class Simulation:
         self.set_particles(Particles(scene.build(self.slabs.lo, self.slabs.hi)))
         self.probes = Probes(case, scene, comm)
         self.wavemaker = make_wavemaker(case)
-        self.solver = PressureSolver(comm, case["solver"]["pc_reuse"])
+        self.solver = PressureSolver(comm, case["solver"]["pc_reuse"], case["solver"]["pc_rebuild_growth"])
         self.viscous_current = False  # ax, ay hold the viscous acceleration of the current positions
         self.kind_counts = {KIND_NAMES[k]: int(self.slabs.sum(int(np.sum(self.parts.kind == k))))
                             for k in KIND_NAMES}
@@ -283,6 +283,7 @@ class Simulation:
         """What stays fixed until the next halo build: PPE numbering, which rows need neighbours."""
         P = self.parts
         self.number_rows()
+        self.solver.new_layout()
         # dummies need neighbours only to take their wall's pressure
         self.active = None if self.case["mps"]["dummy_pressure"] else P.kind[:P.n_owned] != DUMMY
         self.moved, self.halo_stale = 0.0, False

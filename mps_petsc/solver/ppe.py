@@ -73,11 +73,13 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
 
 
 class PressureSolver:
-    def __init__(self, comm, pc_reuse=1):
+    def __init__(self, comm, pc_reuse=1, rebuild_growth=1.5):
         self.comm = comm
         self._sizes = None
-        self.pc_reuse = pc_reuse     # rebuild the preconditioner every pc_reuse steps
+        self.pc_reuse = pc_reuse     # one preconditioner serves at most pc_reuse solves
+        self.rebuild_growth = rebuild_growth  # ... while a solve takes at most this times the first's iterations
         self._age = 0                # solves since the preconditioner was built
+        self._first_its = self._last_its = 0
         self.setups = 0
         self.ksp = self._new_ksp()
         self.reasons = {v: k for k, v in vars(PETSc.KSP.ConvergedReason).items() if isinstance(v, int)}
@@ -99,6 +101,11 @@ class PressureSolver:
             if fresh:
                 pc.setFromOptions()   # hypre reads its options here; a flag the user gave stays theirs
         return ksp
+
+    def new_layout(self):
+        """The rows were renumbered (a halo build puts the particles in cell order): an old
+        preconditioner would act on other particles' rows, so the next solve builds a new one."""
+        self._age = 0
 
     def describe(self):
         return f"{self.ksp.getType()}+{self.ksp.getPC().getType()} rtol={self.ksp.getTolerances()[0]:g}"
@@ -134,7 +141,8 @@ class PressureSolver:
                     self.ksp = self._new_ksp()
                 self._sizes = A.getSizes()
                 self._age = 0
-            reuse = 0 < self._age < self.pc_reuse  # an old preconditioner for the new matrix
+            # an old preconditioner for the new matrix, unless the last solve showed it has gone stale
+            reuse = 0 < self._age < self.pc_reuse and self._last_its <= self.rebuild_growth * max(self._first_its, 1)
             if self.pc_reuse > 1:
                 self.ksp.getPC().setReusePreconditioner(reuse)  # (petsc4py 3.18 has it on PC only)
             self._age = self._age + 1 if reuse else 1
@@ -148,6 +156,9 @@ class PressureSolver:
                                   f"above)") from None
             reason = self.ksp.getConvergedReason()
             its = self.ksp.getIterationNumber()
+            self._last_its = its
+            if not reuse:
+                self._first_its = its
             if reason < 0:
                 raise SolveFailed(f"KSP {self.describe()} diverged: {self.reasons.get(reason, reason)} "
                                   f"after {its} iterations, residual {self.ksp.getResidualNorm():.3e}")

@@ -2,6 +2,7 @@
 
     python -m mps_petsc.tools.benchmark phases  [--cells 90 175] [--ranks 1 2] [--steps 30] [--re 4.0 2.1]
     python -m mps_petsc.tools.benchmark flume   [--l0 0.02] [--ranks 1 2] [--steps 20] [--re 4.0 2.1] [--at T] [--repeat 3]
+                                                [--variant KEY=VALUE[,KEY=VALUE] ...]  (settings compared, interleaved)
     python -m mps_petsc.tools.benchmark scaling [--cells 175] [--ranks 1 2 3 4] [--steps 20]
     python -m mps_petsc.tools.benchmark seed    (flume at the seed's l0 = 0.02 m, dt = 0.002 s, re = 4 l0,
                                                  1 and 2 ranks, with the time the 7,250 steps would take)
@@ -69,12 +70,14 @@ def phases(args, tmp):
           + (f" {'7250 steps':>10}" if args.what == "seed" else ""))
     runs = ([dict(l0=args.l0, dt=args.dt, case=FLUME)] if args.what in ("flume", "seed")
             else [dict(cells=c) for c in args.cells])
-    configs = [(spec, re, ranks) for spec in runs for re in args.re for ranks in args.ranks]
+    variants = args.variant or [""]
+    configs = [(spec, re, ranks, var) for spec in runs for re in args.re for ranks in args.ranks for var in variants]
     rows = {k: [] for k in range(len(configs))}
     for rep in range(args.repeat):  # repeats interleaved, so that a noisy minute hits every config alike
-        for k, (spec, re, ranks) in enumerate(configs):
-            extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}")
-            out = os.path.join(tmp, f"{re}-{ranks}-{rep}")
+        for k, (spec, re, ranks, var) in enumerate(configs):
+            extra = ("--set", f"mps.re_density={re}", "--set", f"mps.re_laplacian={re}",
+                     *[a for kv in var.split(",") if kv for a in ("--set", kv)])
+            out = os.path.join(tmp, f"{re}-{ranks}-{k}-{rep}")
             if args.at:  # the steps after a run to args.at (on the most ranks asked for), restarted
                 start = os.path.join(tmp, f"{re}-start")
                 if not os.path.exists(start):
@@ -89,13 +92,13 @@ def phases(args, tmp):
                            + [sum(ph[p] for p in PHASES if p != "solve") / ph["solve"], s["ksp_iterations"]["mean"],
                               s["particles"] * n / s["wall_time_s"] / ranks, s["startup_s"], s["halo_builds"],
                               s["particles"], s["pc_setups"] / n])
-    for k, (spec, re, ranks) in enumerate(configs):
+    for k, (spec, re, ranks, var) in enumerate(configs):
         v = np.median(np.array(rows[k]), axis=0)
         ratios = [r[7] for r in rows[k]]
         print(f"{v[12]:>9.0f} {re:>5g} {ranks:>5} {v[0]:>8.1f} " + " ".join(f"{x:>9.2f}" for x in v[1:7])
               + f" {v[7]:>10.2f} {v[8]:>6.1f} {v[13]:>8.2f} {v[9]:>14.0f} {v[10]:>10.1f} {v[11]:>6.0f}"
               + (f" {v[0] * SEED_STEPS / 6e4:>8.0f} min" if args.what == "seed" else "")
-              + (f"   {min(ratios):.2f}-{max(ratios):.2f}" if len(ratios) > 1 else ""))
+              + (f"   {min(ratios):.2f}-{max(ratios):.2f}" if len(ratios) > 1 else "") + (f"   {var}" if var else ""))
     print(f"medians of {args.repeat} runs each; phase columns: ms per step, maximum over ranks; time loop only; "
           "rest/solve: every phase but the KSP solve over the solve (last column: its range over the runs); "
           "builds: halo builds (migration, cell order, new ghosts) in the steps; AMG/step: preconditioner setups "
@@ -131,6 +134,8 @@ def main():
     ap.add_argument("--ranks", type=int, nargs="+")
     ap.add_argument("--steps", type=int)
     ap.add_argument("--repeat", type=int, default=3, help="runs of each configuration (medians are printed)")
+    ap.add_argument("--variant", nargs="+", metavar="KEY=VALUE[,KEY=VALUE]",
+                    help="case settings to compare (each a comma-separated list of --set values), interleaved")
     ap.add_argument("--at", type=float, help="flume: time the steps after a run to this time (s), not from rest")
     args = ap.parse_args()
     default = {"phases": ([90, 175], [1, 2], 30), "flume": ([0], [1, 2], 20), "seed": ([0], [1, 2], 20),

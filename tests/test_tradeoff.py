@@ -124,7 +124,7 @@ def test_tradeoff_bad_flags_are_one_line_errors(tmp_path, capsys):
 
 @pytest.fixture
 def with_key_preset(monkeypatch):
-    """A preset that also sets a case key, to see the order on keys (the shipped ones set none)."""
+    """A preset that also sets a mps key, to see the order on keys (the shipped ones set only solver.pc_reuse)."""
     monkeypatch.setitem(presets.PRESETS, "fast", {**presets.PRESETS["fast"], "set": {"mps.re_laplacian": 3.1}})
 
 

@@ -28,7 +28,12 @@ do not depend on the machine's load, the times do):
   ones to check fast's rtol against.
 - Preconditioner: GAMG took 8.5 iterations against BoomerAMG's 5.1 with the same errors; Jacobi 23 (it
   grows with the lattice). All presets keep BoomerAMG.
+- Preconditioner reuse (solver.pc_reuse 10, rebuilt at every halo build and once a solve takes 1.5x
+  the iterations of the first with it): the seed case from rest on 2 ranks took 0.56 of the step time
+  with 0.17 AMG setups a step and 10.0 CG iterations against 8.5; the answer moves within the solver
+  tolerance, so a restarted or re-decomposed run agrees to rtol, not bit for bit (the defaults keep 1).
 So:
+- fast and balanced reuse the preconditioner as above;
 - fast: twice the step (stopping at time.courant_max, 0.2: the 1/30 flume at l0 = 0.05 m stopped at
   Courant 0.25, README) and rtol 1e-5: half the steps and ~40 % fewer iterations, errors within the
   spread above (rows C=0.1, C=0.32, "2C rtol 1e-5").
@@ -40,8 +45,8 @@ So:
 import shlex
 
 PRESETS = {
-    "fast": {"dt_factor": 2.0, "options": "-ksp_rtol 1e-5", "set": {}},
-    "balanced": {"dt_factor": 1.0, "options": "-ksp_rtol 1e-6", "set": {}},
+    "fast": {"dt_factor": 2.0, "options": "-ksp_rtol 1e-5", "set": {"solver.pc_reuse": 10}},
+    "balanced": {"dt_factor": 1.0, "options": "-ksp_rtol 1e-6", "set": {"solver.pc_reuse": 10}},
     "accurate": {"dt_factor": 0.5, "options": "-ksp_rtol 1e-10", "set": {}},
 }
 NONE = "none"

@@ -224,3 +224,89 @@ def test_sensor_reads_wall_particles_over_its_face_only():
     mean = out[0] / out[1]
     np.testing.assert_allclose(mean, 1000.0 + 100.0 * h, rtol=1e-12)   # linear field: the band's mean
     np.testing.assert_array_equal(out[1], [4, 10])   # particles whose centre is within d/2 of h
+
+
+def _gradient_inputs(x, y, re):
+    """Pair weights at re and a fluid cloud (all rows solved) for the gradient strategies."""
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    w_pair = np.empty(idx.size)
+    kind = np.zeros(x.size, np.int8)
+    kernels.number_density(x, y, kind, x.size, ptr, idx, re, np.empty(x.size), np.zeros(x.size, np.int8), w_pair)
+    return ptr, idx, w_pair, kind
+
+
+def test_symmetric_gradient_conserves_momentum_and_is_consistent_on_the_lattice():
+    """The symmetric (p_i + p_j) form: the pair forces cancel, so the pressure force summed over an
+    isolated jittered cloud is zero to rounding (the p_min form leaves a net force); on a full
+    lattice it is the gradient of a linear field."""
+    from mps_petsc.mps.gradient import pressure, symmetric
+    re = 4.0 * L0
+    n0, _ = kernels.lattice_constants(4.0, L0)
+    x, y = lattice(jitter=0.2, seed=5)
+    ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
+    rng = np.random.default_rng(1)
+    p = rng.uniform(0.0, 3000.0, x.size)
+    gx, gy = np.empty(x.size), np.empty(x.size)
+    symmetric.pressure_gradient(x, y, p, kind, x.size, ptr, idx, n0, True, gx, gy, w_pair)
+    scale = np.abs(gx).sum()
+    assert abs(gx.sum()) < 1e-12 * scale and abs(gy.sum()) < 1e-12 * scale
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, True, True, gx, gy, w_pair)
+    assert abs(gx.sum()) > 1e-4 * np.abs(gx).sum()   # measured 6.6e-4
+    x, y = lattice()
+    ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
+    p = 5000.0 - 3000.0 * x + 9810.0 * (0.3 - y)
+    symmetric.pressure_gradient(x, y, p, kind, x.size, ptr, idx, n0, True, gx, gy, w_pair)
+    k = inner(x, y, re)
+    np.testing.assert_allclose(gx[k], -3000.0, rtol=1e-9)
+    np.testing.assert_allclose(gy[k], -9810.0, rtol=1e-9)
+
+
+def _nearest(x, y):
+    d = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
+    np.fill_diagonal(d, np.inf)
+    return d.min(axis=1)
+
+
+def test_shifting_orders_disordered_water_and_leaves_a_lattice_and_still_water_alone():
+    """Fickian shifting: on a full lattice in uniform flow it moves nothing; with no velocity it moves
+    nothing; on a jittered cloud in motion it evens the spacing (the spread of nearest-neighbour
+    distances falls); at a Dirichlet (surface) row it moves only along the surface."""
+    from mps_petsc.mps.shifting import fickian
+    re = 4.0 * L0
+    n0, _ = kernels.lattice_constants(4.0, L0)
+    flat = surface_asymmetry.flat_asymmetry(4.0)
+    dt = 1e-3
+
+    def shift(x, y, u, solved, steps=1, surface=0.5 * flat):
+        x, y = x.copy(), y.copy()
+        kind = np.zeros(x.size, np.int8)
+        for _ in range(steps):
+            ptr, idx = neighbor_list(x, y, x.size, re)
+            out = np.empty((4, x.size))
+            fickian.shifts(x, y, u, np.zeros(x.size), kind, solved, x.size, ptr, idx, re, n0, 2.0, L0, dt,
+                           surface, out)
+            fickian.apply(x, y, u.copy(), np.zeros(x.size), x.size, out)
+        return x, y, out
+
+    x, y = lattice()
+    k = inner(x, y, re)
+    solved = np.ones(x.size, np.int8)
+    _, _, out = shift(x, y, np.full(x.size, 3.0), solved)
+    np.testing.assert_allclose(out[:2, k], 0.0, atol=1e-12 * L0)
+    _, _, out = shift(*lattice(jitter=0.2, seed=2), np.zeros(x.size), solved)
+    assert not out.any()
+    xj, yj = lattice(jitter=0.2, seed=2)
+    x2, y2, _ = shift(xj, yj, np.full(x.size, 3.0), solved, steps=20)
+    k = inner(xj, yj, re)
+    before, after = _nearest(xj, yj)[k].std(), _nearest(x2, y2)[k].std()
+    assert after < 0.7 * before, (before, after)
+    # the top row as a free surface: a jittered row on a lattice, shifted along x only
+    x, y = lattice()
+    top = np.isclose(y, y.max())
+    x[top] += np.random.default_rng(4).uniform(-0.2, 0.2, top.sum()) * L0
+    solved = np.where(top, 0, 1).astype(np.int8)
+    _, _, out = shift(x, y, np.full(x.size, 3.0), solved)
+    _, _, free = shift(x, y, np.full(x.size, 3.0), np.ones(x.size, np.int8), surface=np.inf)   # no surface rule
+    mid = top & (x > x.min() + re) & (x < x.max() - re)
+    assert np.abs(out[0, mid]).max() > 1e-3 * L0
+    assert free[1, mid].mean() > 5 * np.abs(out[1, mid]).mean()   # unprojected, it would lift the surface

@@ -155,8 +155,8 @@ SCHEMA = {
         "re_density":     Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
-        # Koshizuka's p_min form (stable) or the seed's p_i; the scheme sets it
-        "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed")),
+        # Koshizuka's p_min form (stable), the seed's p_i, or the symmetric (p_i + p_j) form
+        "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed", "symmetric")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
         "dummy_pressure": Key(bool, schemes.default("mps.dummy_pressure")),
@@ -167,6 +167,8 @@ SCHEMA = {
         # (surface_asymmetry > 0) and its neighbours' asymmetry over that of a flat surface above
         # surface_asymmetry, or n < 0.8 n0 (spray); mps/surface/asymmetry.py
         "surface_asymmetry": Key(float, 0.0, Range("[0, 2)")),
+        # Fickian particle shifting's coefficient A (D = A l0 |u| dt; 0: off); mps/shifting/fickian.py
+        "shifting":       Key(float, 0.0, Range("[0, 10]")),
         # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)
         "source":         Key(str, schemes.default("mps.source"), OneOf("density", "mixed", "hs", "hs_ecs")),
         "source_gamma":   Key(float, 0.01, Range("(0, 1]")),

@@ -14,7 +14,8 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..mps import kernels
-from ..mps.gradient import pressure as gradient
+from ..mps.gradient import pressure as gradient, symmetric
+from ..mps.shifting import fickian
 from ..mps.source import density as density_source, hs, mixed
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import dummy, support
@@ -83,6 +84,8 @@ class Simulation:
         self.n0_s, _ = kernels.lattice_constants(self.re_s / l0, l0)
         self.count_min = m["count_ratio"] * kernels.lattice_count(self.re_s / l0)
         self.asym_min = m["surface_asymmetry"] * surface_asymmetry.flat_asymmetry(self.re_s / l0)
+        # shifting keeps to the surface's tangent where the neighbourhood is half a flat surface's asymmetry
+        self.shift_surface = 0.5 * surface_asymmetry.flat_asymmetry(m["re_density"])
 
         counts, ppe_rows = scene.column_counts()
         self.n_global = int(counts.sum())
@@ -240,9 +243,15 @@ class Simulation:
         with self.phase("other"):
             gx, gy = np.empty(n), np.empty(n)
             grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
-            gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
-                                      grad == "pmin", dum, gx, gy, self.w_pair)
+            if grad == "symmetric":
+                symmetric.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.n0, dum, gx, gy, self.w_pair)
+            else:
+                gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
+                                          grad == "pmin", dum, gx, gy, self.w_pair)
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
+        if self.case["mps"]["shifting"] > 0:
+            self._shift(P, ptr, idx, solved, dt)
+        with self.phase("other"):
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
             self.samples_done += int(self.sampled)
@@ -256,6 +265,18 @@ class Simulation:
                 sl.refresh(P, ("x", "y", "u", "v"))
             with self.phase("other"):
                 self._viscous(P, ptr, idx)
+
+    def _shift(self, P, ptr, idx, solved, dt):
+        """Fickian shifting at the corrected positions (this step's neighbour list: pairs within
+        re_n of the predicted positions)."""
+        with self.phase("halo"):
+            self.slabs.refresh(P, ("x", "y", "u", "v"))
+        with self.phase("other"):
+            n = P.n_owned
+            out = self.scratch.get("shift", 4 * n, np.float64).reshape(4, n)
+            fickian.shifts(P.x, P.y, P.u, P.v, P.kind, solved, n, ptr, idx, self.re_n, self.n0,
+                           self.case["mps"]["shifting"], self.l0, dt, self.shift_surface, out)
+            fickian.apply(P.x, P.y, P.u, P.v, n, out)
 
     def set_particles(self, parts, halo_as_built=False):
         """Owned particles from outside the time loop. At the start, or a restart on another rank
@@ -482,6 +503,10 @@ def warm_up():
     dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair)
+    symmetric.pressure_gradient(x, y, p, kind, n, ptr, idx, 1.0, True, gx, gy, w_pair)
+    shift = np.empty((4, n))
+    fickian.shifts(x, y, u, v, kind, solved, n, ptr, idx, 0.21, 1.0, 2.0, 0.1, 1e-3, 0.1, shift)
+    fickian.apply(x.copy(), y.copy(), u.copy(), v.copy(), n, shift)
     rows_div = np.empty(n)
     mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
     mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n))

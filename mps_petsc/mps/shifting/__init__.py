@@ -1,0 +1,1 @@
+"""Particle shifting: strategies that keep the particle arrangement regular."""

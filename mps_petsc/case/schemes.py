@@ -33,7 +33,7 @@ def fill(raw):
     scheme is left to the schema's message."""
     mps = raw.get("mps")
     name = mps.get("scheme", DEFAULT) if isinstance(mps, dict) else DEFAULT
-    for dotted, value in SCHEMES.get(name, {}).items():
+    for dotted, value in (SCHEMES.get(name, {}) if isinstance(name, str) else {}).items():
         section, key = dotted.split(".")
         target = raw.setdefault(section, {})
         if isinstance(target, dict):

@@ -87,6 +87,33 @@ def test_gradient_of_linear_is_exact(pmin, re_l0):
     np.testing.assert_allclose(gy[inner], 9810.0, rtol=1e-9)
 
 
+def test_pmin_scale_spans_the_seed_and_pmin_forms():
+    """mps.pmin_scale k sets p^_i = p_i - k (p_i - min): on a jittered cloud with a random pressure,
+    k = 1 is Koshizuka's p_min form bit for bit, k = 0 the seed's p_i form, and the gradient is linear
+    in k between (so k = 0.5 is their mean)."""
+    rng = np.random.default_rng(7)
+    x, y = lattice()
+    x, y = x + rng.uniform(-0.2, 0.2, x.size) * L0, y + rng.uniform(-0.2, 0.2, y.size) * L0
+    re = 4.0 * L0
+    n0, _ = kernels.lattice_constants(4.0, L0)
+    p = rng.uniform(0.0, 4000.0, x.size)
+    kind = np.full(x.size, FLUID, np.int8)
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    w_pair = np.empty(idx.size)
+    kernels.number_density(x, y, kind, x.size, ptr, idx, re, np.empty(x.size), np.empty(x.size, np.int8), w_pair)
+
+    def grad(pmin, k):
+        gx, gy = np.empty(x.size), np.empty(x.size)
+        gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair, k)
+        return np.concatenate([gx, gy])
+
+    koshizuka, seed = grad(True, 1.0), grad(False, 1.0)
+    assert np.abs(koshizuka - seed).max() > 0.1 * np.abs(seed).max()   # the two forms differ here
+    np.testing.assert_allclose(grad(True, 0.0), seed, rtol=1e-9, atol=1e-9 * np.abs(seed).max())
+    np.testing.assert_allclose(grad(True, 0.5), 0.5 * (seed + koshizuka), rtol=1e-9,
+                               atol=1e-9 * np.abs(seed).max())
+
+
 def test_neighbor_list_matches_brute_force():
     rng = np.random.default_rng(1)
     x, y = rng.uniform(0, 0.3, 400), rng.uniform(0, 0.2, 400)

@@ -157,6 +157,8 @@ SCHEMA = {
         "beta":           Key(float, 0.97, Range("(0, 1)")),
         # Koshizuka's p_min form (stable), the seed's p_i, or the symmetric (p_i + p_j) form
         "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed", "symmetric")),
+        # the p_min form's repulsion, k in p^_i = p_i - k (p_i - local minimum): 1 Koshizuka's, 0 the seed's
+        "pmin_scale":     Key(float, 1.0, Range("[0, 4]")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
         "dummy_pressure": Key(bool, schemes.default("mps.dummy_pressure")),

@@ -81,7 +81,7 @@ def test_gradient_of_linear_is_exact(pmin, re_l0):
     gx, gy = np.empty(x.size), np.empty(x.size)
     w_pair = np.empty(idx.size)   # the density pass keeps the pair weights the gradient uses
     kernels.number_density(x, y, kind, x.size, ptr, idx, re, np.empty(x.size), np.empty(x.size, np.int8), w_pair)
-    gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair)
+    gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, int(pmin), False, gx, gy, w_pair)
     inner = interior(x, y, re)
     np.testing.assert_allclose(gx[inner], -1200.0, rtol=1e-9)
     np.testing.assert_allclose(gy[inner], 9810.0, rtol=1e-9)
@@ -104,7 +104,7 @@ def test_pmin_scale_spans_the_seed_and_pmin_forms():
 
     def grad(pmin, k):
         gx, gy = np.empty(x.size), np.empty(x.size)
-        gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pmin, False, gx, gy, w_pair, k)
+        gradient.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, int(pmin), False, gx, gy, w_pair, k)
         return np.concatenate([gx, gy])
 
     koshizuka, seed = grad(True, 1.0), grad(False, 1.0)

@@ -239,7 +239,8 @@ def test_symmetric_gradient_conserves_momentum_and_is_consistent_on_the_lattice(
     """The symmetric (p_i + p_j) form: the pair forces cancel, so the pressure force summed over an
     isolated jittered cloud is zero to rounding (the p_min form leaves a net force); on a full
     lattice it is the gradient of a linear field."""
-    from mps_petsc.mps.gradient import pressure, symmetric
+    from mps_petsc.mps.gradient import pressure
+    symmetric = pressure.FORMS["symmetric"]
     re = 4.0 * L0
     n0, _ = kernels.lattice_constants(4.0, L0)
     x, y = lattice(jitter=0.2, seed=5)
@@ -247,15 +248,15 @@ def test_symmetric_gradient_conserves_momentum_and_is_consistent_on_the_lattice(
     rng = np.random.default_rng(1)
     p = rng.uniform(0.0, 3000.0, x.size)
     gx, gy = np.empty(x.size), np.empty(x.size)
-    symmetric.pressure_gradient(x, y, p, kind, x.size, ptr, idx, n0, True, gx, gy, w_pair)
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, symmetric, True, gx, gy, w_pair)
     scale = np.abs(gx).sum()
     assert abs(gx.sum()) < 1e-12 * scale and abs(gy.sum()) < 1e-12 * scale
-    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, True, True, gx, gy, w_pair)
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pressure.FORMS["pmin"], True, gx, gy, w_pair)
     assert abs(gx.sum()) > 1e-4 * np.abs(gx).sum()   # measured 6.6e-4
     x, y = lattice()
     ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
     p = 5000.0 - 3000.0 * x + 9810.0 * (0.3 - y)
-    symmetric.pressure_gradient(x, y, p, kind, x.size, ptr, idx, n0, True, gx, gy, w_pair)
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, symmetric, True, gx, gy, w_pair)
     k = inner(x, y, re)
     np.testing.assert_allclose(gx[k], -3000.0, rtol=1e-9)
     np.testing.assert_allclose(gy[k], -9810.0, rtol=1e-9)
@@ -299,7 +300,7 @@ def test_shifting_orders_disordered_water_and_leaves_a_lattice_and_still_water_a
     x2, y2, _ = shift(xj, yj, np.full(x.size, 3.0), solved, steps=20)
     k = inner(xj, yj, re)
     before, after = _nearest(xj, yj)[k].std(), _nearest(x2, y2)[k].std()
-    assert after < 0.7 * before, (before, after)
+    assert after < 0.3 * before, (before, after)   # measured 0.16
     # the top row as a free surface: a jittered row on a lattice, shifted along x only
     x, y = lattice()
     top = np.isclose(y, y.max())

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..mps import kernels
-from ..mps.gradient import pressure as gradient, symmetric
+from ..mps.gradient import pressure as gradient
 from ..mps.shifting import fickian
 from ..mps.source import density as density_source, hs, mixed
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
@@ -243,11 +243,8 @@ class Simulation:
         with self.phase("other"):
             gx, gy = np.empty(n), np.empty(n)
             grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
-            if grad == "symmetric":
-                symmetric.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.n0, dum, gx, gy, self.w_pair)
-            else:
-                gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0,
-                                          grad == "pmin", dum, gx, gy, self.w_pair, self.case["mps"]["pmin_scale"])
+            gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0, gradient.FORMS[grad],
+                                      dum, gx, gy, self.w_pair, self.case["mps"]["pmin_scale"])
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
         if self.case["mps"]["shifting"] > 0:
             self._shift(P, ptr, idx, solved, dt)
@@ -503,8 +500,7 @@ def warm_up():
     kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
     dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
-    gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, True, True, gx, gy, w_pair, 1.0)
-    symmetric.pressure_gradient(x, y, p, kind, n, ptr, idx, 1.0, True, gx, gy, w_pair)
+    gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, 1, True, gx, gy, w_pair, 1.0)
     shift = np.empty((4, n))
     fickian.shifts(x, y, u, v, kind, solved, n, ptr, idx, 0.21, 1.0, 2.0, 0.1, 1e-3, 0.1, shift)
     fickian.apply(x.copy(), y.copy(), u.copy(), v.copy(), n, shift)

@@ -1,17 +1,23 @@
-"""The MPS pressure gradient (Koshizuka & Oka 1996) with p^_i = p_i (the seed's form) or the local
-minimum (Koshizuka's stable form)."""
+"""The MPS pressure gradient (Koshizuka & Oka 1996), (d/n0) sum_j (p_j - p^_i) r w / r^2, in three forms:
+p^_i = p_i (the seed's), the local minimum (Koshizuka's stable form, its repulsion scaled by
+mps.pmin_scale), or p^_i = -p_i, the symmetric (p_i + p_j) pair form of SPH's momentum-conserving
+gradient (Monaghan 1992): equal and opposite pair forces, consistent on a full lattice, a repulsion
+of 2 p_i where neighbours crowd. (The literal CMPS form of Khayyer & Gotoh 2008,
+(p_i + p_j) - (p^_i + p^_j), vanishes on linear fields, where p^ is p shifted by a constant.)"""
 from numba import njit, prange
 
 from ..kernels import DIM
 from ...particles import DUMMY, FLUID
 
+FORMS = {"seed": 0, "pmin": 1, "symmetric": 2}   # mps.gradient -> the kernel's form
+
 
 @njit(cache=True, parallel=True)
-def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_dummies, gx, gy, w_pair,
+def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, form, with_dummies, gx, gy, w_pair,
                       pmin_scale=1.0):
     """<grad p>_i = (d/n0) sum_j (p_j - p^_i) r_ij w_ij / |r_ij|^2 over the fluid and wall neighbours,
     and the dummies too when they carry pressure; p^_i = p_i (seed) or the minimum over i and those
-    neighbours (Koshizuka's stable form). One pass: sum p_j r w/r^2 and r w/r^2 apart, then
+    neighbours (Koshizuka's stable form), or -p_i (symmetric): form is FORMS[mps.gradient]. One pass: sum p_j r w/r^2 and r w/r^2 apart, then
     subtract p^_i times the second. w_pair: the density pass's weights (radius re) of these pairs.
     pmin_scale k (p_min form): p^_i = p_i - k (p_i - min), the strength of the repulsion p_min adds
     (1: Koshizuka's; 0: the seed's p_i form)."""
@@ -34,7 +40,7 @@ def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_du
             w = w_pair[k]
             if w == 0.0:
                 continue
-            if use_pmin and p[j] < ph:  # w > 0: within re
+            if form == 1 and p[j] < ph:  # w > 0: within re
                 ph = p[j]
             r2 = rx * rx + ry * ry
             f = w / r2
@@ -42,7 +48,9 @@ def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, use_pmin, with_du
             sy += p[j] * f * ry
             cx += f * rx
             cy += f * ry
-        if use_pmin and pmin_scale != 1.0:
+        if form == 1 and pmin_scale != 1.0:
             ph = p[i] - pmin_scale * (p[i] - ph)
+        elif form == 2:
+            ph = -p[i]
         gx[i] = DIM / n0 * (sx - ph * cx)
         gy[i] = DIM / n0 * (sy - ph * cy)

@@ -334,3 +334,15 @@ def test_snapshot_writer_resumes(tmp_path):
         assert f["snapshots/000002/p"][0] == 7 and f["snapshots/000001/p"][0] == 1
     text = xdmf.read_text()
     assert text.count("<Grid Name=\"0000") == 3 and "000003" not in text
+
+
+def test_restart_may_change_the_preconditioner_schedule_but_not_the_physics():
+    """solver.pc_reuse and pc_rebuild_growth are free between segments (they change no result already
+    computed; run/bench --at compares them from one start); a physics key is not."""
+    from mps_petsc.case.schema import load_case
+    from mps_petsc.output.checkpoint import case_hash
+    path = os.path.join(CASES, "dam_break.toml")
+    base = case_hash(load_case(path))
+    assert case_hash(load_case(path, ["solver.pc_reuse=10", "solver.pc_rebuild_growth=2"])) == base
+    assert case_hash(load_case(path, ["mps.pmin_scale=0.75"])) != base
+    assert case_hash(load_case(path, ["solver.options=-ksp_rtol 1e-6"])) != base

@@ -32,6 +32,8 @@ do not depend on the machine's load, the times do):
   the iterations of the first with it): the seed case from rest on 2 ranks took 0.56 of the step time
   with 0.17 AMG setups a step and 10.0 CG iterations against 8.5; the answer moves within the solver
   tolerance, so a restarted or re-decomposed run agrees to rtol, not bit for bit (the defaults keep 1).
+  With it, balanced on the hydrostatic tank read -2.75 % against -2.95 % (6.1 -> 4.6 ms a step, 0.12
+  setups a step) and fast on the a/20 dam break the same front (-6.6 %, 11.3 %; 4.5 -> 3.9 ms).
 So:
 - fast and balanced reuse the preconditioner as above;
 - fast: twice the step (stopping at time.courant_max, 0.2: the 1/30 flume at l0 = 0.05 m stopped at

@@ -27,7 +27,7 @@ def _dumps(obj, **kw) -> str:
     return json.dumps(obj, default=_json_default, **kw)
 
 
-def _set_attrs(h5obj, attrs: dict):
+def set_attrs(h5obj, attrs: dict):
     """dict/list/tuple/None -> JSON string (recorded in __json_keys__); scalars, str, arrays as-is."""
     json_keys = set(json.loads(h5obj.attrs.get(_JSON_KEYS, "[]")))
     for key, val in attrs.items():
@@ -44,7 +44,7 @@ def _set_attrs(h5obj, attrs: dict):
     h5obj.attrs[_JSON_KEYS] = _dumps(sorted(json_keys))
 
 
-def _get_attrs(h5obj) -> dict:
+def get_attrs(h5obj) -> dict:
     json_keys = set(json.loads(h5obj.attrs.get(_JSON_KEYS, "[]")))
     out = {}
     for key, val in h5obj.attrs.items():

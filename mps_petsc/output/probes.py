@@ -7,7 +7,7 @@ import h5py
 import numpy as np
 
 from .atomic import fsync_path
-from .json_attrs import _get_attrs, _set_attrs
+from .json_attrs import get_attrs, set_attrs
 from .writer_base import _Closing, _check_name
 
 __all__ = ["ProbeWriter", "read_probes"]
@@ -55,7 +55,7 @@ class ProbeWriter(_Closing):
             return
         self._f = h5py.File(path, "w")
         try:
-            _set_attrs(self._f, attrs or {})
+            set_attrs(self._f, attrs or {})
             # ~8-128 KiB chunks: large enough for efficient appends, small enough for cheap partial reads
             chunk = (int(np.clip(self._cap, 1024, 16384)),)
             mk = lambda grp, name: grp.create_dataset(  # noqa: E731
@@ -103,7 +103,7 @@ class ProbeWriter(_Closing):
             self._written = keep
             for k in list(f.attrs):  # the last segment's closing attributes no longer hold
                 del f.attrs[k]
-            _set_attrs(f, attrs or {})
+            set_attrs(f, attrs or {})
             f.flush()
         except BaseException:
             self._f.close()
@@ -171,7 +171,7 @@ class ProbeWriter(_Closing):
             return
         try:
             self._write_buffer()
-            _set_attrs(self._f, final_attrs)
+            set_attrs(self._f, final_attrs)
         finally:
             self._f.close()
             self._f = None
@@ -196,5 +196,5 @@ def read_probes(path) -> dict:
             "eta": {k: d[:n] for k, d in f["eta"].items()},
             "front": f["front"][:n] if "front" in f else None,
             "force": {k: d[:n] for k, d in f["force"].items()} if "force" in f else None,
-            "attrs": _get_attrs(f),
+            "attrs": get_attrs(f),
         }

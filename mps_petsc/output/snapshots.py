@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 
 from .atomic import _replace_atomic, fsync_path
-from .json_attrs import _set_attrs
+from .json_attrs import set_attrs
 from .writer_base import _Closing, _check_name
 
 __all__ = ["SnapshotWriter"]
@@ -55,7 +55,7 @@ class SnapshotWriter(_Closing):
         self._last_conn = None  # (n, dataset path) for hard-linking
         self._f = h5py.File(self.h5_path, "w" if resume_at is None else "r+")
         try:
-            _set_attrs(self._f, attrs or {})
+            set_attrs(self._f, attrs or {})
             if resume_at is None:
                 self._f.create_group("snapshots")
             else:

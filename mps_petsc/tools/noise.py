@@ -15,14 +15,14 @@ import os
 import h5py
 import numpy as np
 
-from ..output.json_attrs import _get_attrs
+from ..output.json_attrs import get_attrs
 from ..particles import FLUID
 
 
 def snapshots(run):
     """(time, {x, y, u, v} of the fluid particles) of every snapshot, and (rho, l0) of the run."""
     with h5py.File(os.path.join(run, "particles.h5"), "r") as f:
-        attrs = _get_attrs(f)
+        attrs = get_attrs(f)
         rho, l0 = attrs["case"]["physics"]["rho"], float(attrs["l0"])
         out = []
         for name in sorted(f["snapshots"]):

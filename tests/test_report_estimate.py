@@ -129,9 +129,12 @@ def test_the_estimate_is_kept_and_solved_again_for_another_case(flume, tmp_path,
     again = json.loads((run / "estimate.json").read_text())
     with h5py.File(run / "estimate.h5") as f:
         assert json.loads(f.attrs["case"])["wavemaker"]["stroke"] == 3.0
-    # a shorter stroke makes a lower wave (simple-wave theory: about 3/4 of the 4 m stroke's crest)
+    # a shorter stroke makes a lower wave, as the simple wave's crest does (measured 0.7345 against 0.7329)
+    from mps_petsc.post.formulas import simple_wave_crest
+    c = load_case(FLUME_CASE)
+    h, T, S = c["scene"]["depth"], c["wavemaker"]["period"], c["wavemaker"]["stroke"]
     ratio = again["gauges"]["offshore"]["max_eta"] / first["gauges"]["offshore"]["max_eta"]
-    assert 0.6 < ratio < 0.85, ratio
+    assert ratio == pytest.approx(simple_wave_crest(h, 3.0, T) / simple_wave_crest(h, S, T), rel=0.02), ratio
     assert "written to the run folder's" in (tmp_path / "d" / "report.md").read_text()
 
 

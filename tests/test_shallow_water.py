@@ -36,7 +36,7 @@ def test_lake_at_rest_on_a_slope_with_a_dry_shoreline_and_an_island(order):
     sw = ShallowWater(xe, bed, h, order=order)
     sw.run(60.0)
     assert sw.steps > 3000
-    assert np.abs(sw.velocity).max() <= 1e-10
+    assert np.abs(sw.velocity).max() <= 1e-12          # measured 6e-15
     wet = h > 0
     assert np.abs(sw.h[wet] + bed[wet] - level).max() <= 1e-12
     assert sw.h[~wet].max() == 0.0          # the dry cells stay dry
@@ -47,7 +47,7 @@ def test_the_flume_at_rest_stays_at_rest():
     case = load_case(os.path.join(CASES, "flume_s50_T10.toml"), ["wavemaker.kind='none'"])
     flume = Flume(case, dx=0.1)
     series = flume.run(10.0)
-    assert np.abs(flume.sw.velocity).max() <= 1e-10
+    assert np.abs(flume.sw.velocity).max() <= 1e-12    # measured 1.2e-14
     assert np.abs(series["eta"]).max() <= 1e-12
     assert np.abs(series["wall_depth"] - 0.4).max() <= 1e-12     # 1 m of water, the wall foot at 0.6 m
 
@@ -93,31 +93,32 @@ def test_piston_volume_is_h_times_its_stroke_and_the_wall_keeps_it():
 
     s = flume.summary(flume.run(16.0, on_step=check))
     assert worst["X"] == pytest.approx(4.0, rel=1e-4)               # the whole 4 m stroke was made
-    assert worst["added"] <= 1e-10 * flume.depth * 4.0
+    assert worst["added"] <= 1e-12 * flume.depth * 4.0       # measured 1.2e-14 m^3/m
     assert worst["total"] <= 1e-12 * v0
-    assert s["wall"]["impact_time"] is not None and s["wall"]["impact_time"] < 16.0
+    assert s["wall"]["impact_time"] == pytest.approx(11.58, abs=0.1)   # the bore at the wall (measured 11.576 s)
 
 
 def test_the_piston_makes_the_simple_wave():
     """The seed's 4 m stroke in 1 m of water, the bed flat to the wall: the crest 10 m out is the
-    shallow-water simple wave's, sqrt(g (h + eta)) = sqrt(g h) + u_p / 2 (0.4415 m; measured 0.4409).
+    shallow-water simple wave's, sqrt(g (h + eta)) = sqrt(g h) + u_p / 2 (0.4415 m; measured -0.19 %).
     A flux (h + eta) X' through a fixed x = 0 would put a third more water in on the out-stroke."""
     case = load_case(SEED, ["scene.flat_length=40.0"])
     s, _, _ = estimate(case, end=8.0, dx=0.05)
     crest = formulas.simple_wave_crest(1.0, 4.0, 10.0)
-    assert s["gauges"]["offshore"]["max_eta"] == pytest.approx(crest, rel=0.01)
+    assert s["gauges"]["offshore"]["max_eta"] == pytest.approx(crest, rel=0.005)
 
 
 def test_long_wave_on_a_flat_bed_doubles_at_the_wall():
-    """long_wave_flat: a = h X'max / c = 0.050 m along the flume (within 5 %; measured +1.5 %: the
-    nonlinear simple wave is 0.0508), and the wall depth rises 2a (within 10 %; measured +3 %)."""
+    """long_wave_flat: the simple wave's crest (0.0507 m; long-wave theory's a = h X'max / c is 0.0502)
+    along the flume within 1 % (measured -0.13 to -0.29 %), and the wall depth rises twice it within 3 %
+    (measured +0.9 %)."""
     case = load_case(FLAT)
     s, _, _ = estimate(case, dx=0.05)
     w, h = case["wavemaker"], case["scene"]["depth"]
-    a = h * (math.pi * w["stroke"] / w["period"]) / math.sqrt(G * h)
+    a = formulas.simple_wave_crest(h, w["stroke"], w["period"])
     for name in ("offshore", "x20", "x10"):          # 10, 20 and 30 m from the piston
-        assert s["gauges"][name]["max_eta"] == pytest.approx(a, rel=0.05), name
-    assert s["wall"]["max_depth"] - h == pytest.approx(2 * a, rel=0.10)
+        assert s["gauges"][name]["max_eta"] == pytest.approx(a, rel=0.01), name
+    assert s["wall"]["max_depth"] - h == pytest.approx(2 * a, rel=0.03)
     assert not s["wall"]["overtopped"]
     # a wall lower than the doubled wave: reported, not a crash
     low, _, _ = estimate(load_case(FLAT, ["scene.wall_height=1.05"]), dx=0.1)

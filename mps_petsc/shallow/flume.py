@@ -71,7 +71,7 @@ class Flume:
         still = np.maximum(self.depth - bed, 0.0)
         self.sw = solver.ShallowWater(xe, bed, still, g=self.g, order=order)
         self.still = still
-        self.bed_wall = float(sc.bed_height(self.length))
+        self.bed_wall = sc.wall_foot
         self.gauges = ([dict(q) for q in case["probes"]["gauge"]]
                        + [dict(q) for q in sc.default_probes()[1]])
         self.gx = np.array([q["x"] for q in self.gauges], float)
@@ -144,7 +144,7 @@ class Flume:
         gauges = {}
         for k, q in enumerate(self.gauges):
             eta = series["eta"][:, k]
-            i = int(np.nanargmax(eta)) if np.isfinite(eta).any() else 0
+            i = int(np.nanargmax(eta))   # the first sample (X = 0) is never masked
             gauges[q["name"]] = {"x": q["x"], "distance_from_wall": q.get("distance_from_wall"),
                                  "max_eta": float(eta[i]), "t_max": float(t[i])}
         still_wall = max(self.depth - self.bed_wall, 0.0)

@@ -267,15 +267,15 @@ class ShallowWater:
         self.t += dt
         self.steps += 1
 
-    def run(self, t_end, max_dt=math.inf):
+    def run(self, t_end):
         """Advance on the fixed mesh to t_end with CFL steps."""
         while self.t < t_end * (1 - 1e-14):
-            self.advance(min(self.stable_dt(), max_dt, t_end - self.t))
+            self.advance(min(self.stable_dt(), t_end - self.t))
 
     def stage_at(self, x):
         return stage_at(self.h, self.b, self.xe, np.asarray(x, float))
 
     def wall_depth(self):
         """Depth at the right wall's face (the wall Riemann problem of the last cell)."""
-        v = self.q[-1] / self.h[-1] if self.h[-1] > self.h_dry else 0.0
+        v = _velocity(self.h[-1], self.q[-1], self.h_dry)
         return float(wall_depth(self.h[-1], v, self.g))

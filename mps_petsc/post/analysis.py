@@ -11,7 +11,6 @@ Definitions (Takanashi et al., *Study of tsunami force by the stabilized MPS met
 - Tanimoto compares the excess over the still-water pressure at the wall foot with p1 = 2.2 rho g a_I;
   Asakura compares the bottom design pressure with 3 rho g h.
 """
-import math
 
 import h5py
 import numpy as np
@@ -83,13 +82,8 @@ def analyze(probes_path, scene, case, pressure_info, gauge_info):
         out["gauges"][name] = {"distance_from_wall": gi.get("distance_from_wall"), "x": gi["x"],
                                "max_eta": float(eta[k]), "t_max": float(t[k])}
     if "offshore" in d["eta"]:
-        eta = d["eta"]["offshore"]
-        a = max(float(eta.max()), 0.0)
-        if impact is not None:
-            dist = out["gauges"]["offshore"]["distance_from_wall"] or 0.0
-            back = impact + dist / math.sqrt(g * (scene.depth + a))
-            a = max(float(eta[t <= back].max()), 0.0)
-        out["incident_amplitude"] = a
+        out["incident_amplitude"] = formulas.incident_amplitude(
+            t, d["eta"]["offshore"], impact, out["gauges"]["offshore"]["distance_from_wall"], scene.depth, g)
     if "front" in d["eta"]:
         bed = float(scene.bed_height(out["gauges"]["front"]["x"]))
         out["inundation_depth"] = max(float((d["eta"]["front"] + scene.still_water - bed).max()), 0.0)

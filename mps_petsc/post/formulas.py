@@ -81,6 +81,16 @@ def long_wave_celerity(h, a, g=G):
     return math.sqrt(g * d)
 
 
+def incident_amplitude(t, eta, impact, distance, h, g=G):
+    """a_I of a gauge `distance` m from the wall: its highest elevation before the wall's reflection
+    can be back, at impact + distance / sqrt(g (h + a)); the whole record's if there is no impact."""
+    a = max(float(np.nanmax(eta)), 0.0)
+    if impact is not None:
+        back = impact + (distance or 0.0) / long_wave_celerity(h, a, g)
+        a = max(float(np.nanmax(eta[t <= back])), 0.0)
+    return a
+
+
 def simple_wave_crest(h, stroke, period, g=G):
     """Crest height above SWL (m) of the shallow-water simple wave pushed by a piston moving
     X(t) = (S/2)(1 - cos 2 pi t/T): on the forward Riemann invariant the water at the piston moves with

@@ -158,10 +158,8 @@ class Flume:
         a_i = None
         if "offshore" in gauges:
             eta = series["eta"][:, [q["name"] for q in self.gauges].index("offshore")]
-            a_i = max(float(np.nanmax(eta)), 0.0)
-            if impact is not None:     # before the wall's reflection can be back (as post/analysis.py)
-                back = impact + gauges["offshore"]["distance_from_wall"] / math.sqrt(g * (self.depth + a_i))
-                a_i = max(float(np.nanmax(eta[t <= back])), 0.0)
+            a_i = formulas.incident_amplitude(t, eta, impact, gauges["offshore"]["distance_from_wall"],
+                                              self.depth, g)   # as the MPS flume's (post/analysis.py)
         p_foot = rho * g * h_max
         out = {
             "model": "1D nonlinear shallow water: HLL fluxes, hydrostatic reconstruction (Audusse et al. "

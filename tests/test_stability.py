@@ -338,7 +338,7 @@ def _simulation(viscosity):
 @pytest.mark.parametrize("field, value", [("u", np.nan), ("v", np.inf), ("y", np.nan)])
 def test_non_finite_value_named_in_its_step(field, value):
     from mps_petsc.particles import FLUID
-    from mps_petsc.simulation.step import RunError
+    from mps_petsc.simulation.errors import RunError
     sim = _simulation(viscosity=False)
     P = sim.parts
     n = P.n_owned
@@ -356,7 +356,7 @@ def test_non_finite_velocity_with_viscosity_is_caught_within_one_radius():
     """With viscosity the NaN reaches the neighbours within re_laplacian in the same step (through
     the viscous term); the particle named is the injected one or one of those."""
     from mps_petsc.particles import FLUID
-    from mps_petsc.simulation.step import RunError
+    from mps_petsc.simulation.errors import RunError
     sim = _simulation(viscosity=True)
     P = sim.parts
     n = P.n_owned

@@ -17,7 +17,8 @@ from ..output.probes import ProbeWriter
 from ..output.snapshots import SnapshotWriter
 from ..post.analysis import analyze
 from ..post.force import analyze_force
-from ..simulation.step import RunError, Simulation, warm_up
+from ..simulation.errors import RunError
+from ..simulation.step import Simulation, warm_up
 from ..solver import options, ppe
 from .errors import error
 from .progress import Progress

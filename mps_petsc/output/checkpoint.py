@@ -25,6 +25,7 @@ from .atomic import fsync_path
 from .probes import probe_series
 from ..parallel.comm import allreduce_max
 from ..particles import FIELDS, Particles
+from ..simulation.errors import RunError
 
 NAME = "checkpoint.h5"
 FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
@@ -260,7 +261,6 @@ class Keeper:
 
     def save(self, reason):
         """Outputs on the disk first, then the checkpoint that counts on them."""
-        from ..simulation.step import RunError
         self.flush()
         sim = self.sim
         loop = dict(self.state(), next_ckpt=self.next_t, reason=reason,

@@ -31,13 +31,10 @@ from ..measure.sensors import sensor_sums
 from ..measure.wall_force import wall_force_sums
 from ..scene.build import make_scene
 from ..scene.wavemaker import make_wavemaker
+from .errors import RunError
 
 DT_FLOOR = 1e-3   # adaptive dt below this fraction of time.dt means a blow-up, not a flow to follow
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
-
-
-class RunError(RuntimeError):
-    """A run that went wrong (divergence, NaN, particle out of the domain): says where and when."""
 
 
 def share_cores(comm):

@@ -46,6 +46,8 @@ So:
 """
 import shlex
 
+from ..scene.build import make_scene
+
 PRESETS = {
     "fast": {"dt_factor": 2.0, "options": "-ksp_rtol 1e-5", "set": {"solver.pc_reuse": 10}},
     "balanced": {"dt_factor": 1.0, "options": "-ksp_rtol 1e-6", "set": {"solver.pc_reuse": 10}},
@@ -139,7 +141,6 @@ def scale_dt(case, explicit):
         return
     dt, f = case["time"]["dt"], p["dt_factor"]
     if f > 1:
-        from ..scene.build import make_scene
         # a hair under the limit, so the Courant check (a strict >) stays quiet after rounding
         cap = (1 - 1e-6) * case["time"]["courant_max"] * case["particles"]["l0"] / make_scene(case).expected_speed
         case["time"]["dt"] = max(dt, min(dt * f, cap))

@@ -7,10 +7,12 @@ number density, free-surface rule and PPE on PETSc; ghost pressures; pressure gr
 correction; checks; the next step's viscous term. Each phase is timed.
 """
 import math
+import os
 import time
 from collections import defaultdict
 from contextlib import contextmanager
 
+import numba
 import numpy as np
 
 from ..mps import kernels
@@ -43,8 +45,6 @@ def share_cores(comm):
     to one core unless --bind-to none: two threads there took 1.4x longer). Ranks are the default way
     to use cores: on a loaded machine numba's threads wait for each other at every kernel (seen here:
     6x slower steps)."""
-    import os
-    import numba
     per_rank = max(1, (os.cpu_count() or 1) // node_size(comm))
     bound = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else per_rank
     asked = numba.config.NUMBA_NUM_THREADS if "NUMBA_NUM_THREADS" in os.environ else 1

@@ -20,6 +20,7 @@ import numpy as np
 from petsc4py import PETSc
 
 from ..case.presets import flag_values
+from .ppe import PressureSolver, SolveFailed
 
 # legitimate, but read after the solve (PetscFinalize), by viewers or by X windows: never by a KSP
 READ_LATER = {"options_left", "options_view", "nox", "nox_warning", "checkstack",
@@ -61,7 +62,6 @@ def _stdout_to(f):
 
 def _dry_solve(comm):
     """The run's solver on a small SPD system; raises PETSc.Error on a bad option."""
-    from .ppe import PressureSolver, SolveFailed
     rank, size, m = comm.Get_rank(), comm.Get_size(), DRY_ROWS
     n, first = m * size, m * rank
     rows = np.arange(first, first + m)

@@ -17,6 +17,8 @@ import sys
 import numpy as np
 
 from . import tradeoff
+from ..output.probes import read_probes
+from ..post.validation import front_errors, load_martin_moyce
 
 FLUME_DT_PER_L0 = 0.05      # s per m of l0: Courant 0.157 at sqrt(g h) = 3.13 m/s
 DAM_DT_AT_A20 = 0.0005      # s at a/20, scaled with l0 (run/validate)
@@ -75,7 +77,6 @@ def flume_values(results):
 
 
 def martin_moyce_values():
-    from ..post.validation import load_martin_moyce
     T, Z = load_martin_moyce(tradeoff.MARTIN_MOYCE)
     ref = {f"front Z at T = {Tq:g}": float(np.interp(Tq, T, Z)) for Tq in FRONT_T}
     ref["front speed dZ/dT"] = tradeoff.MM_SPEED
@@ -83,8 +84,6 @@ def martin_moyce_values():
 
 
 def dam_values(results):
-    from ..output.probes import read_probes
-    from ..post.validation import front_errors, load_martin_moyce
     mm = load_martin_moyce(tradeoff.MARTIN_MOYCE)
     q = {f"front Z at T = {T:g}": [] for T in FRONT_T}
     q["front speed dZ/dT"] = []

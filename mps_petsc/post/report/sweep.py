@@ -27,7 +27,6 @@ def _sweep_row(name, s, fl):
 
 def _sweep_fig(rows, xkey, xlabel, what, path):
     plt = plotting.pyplot()
-    from matplotlib.lines import Line2D
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     slopes = list(dict.fromkeys(_slope_label(r["slope"]) for r in rows))
     markers = dict(zip(slopes, "osD^vPX*<>h"))
@@ -45,10 +44,10 @@ def _sweep_fig(rows, xkey, xlabel, what, path):
     if xs:
         a = np.linspace(0.0, max(xs) * 1.1, 2)
         ax.plot(a, 2.2 * RHO * G * a / 1e3, color="tab:green", lw=1.5)
-    handles = [Line2D([], [], ls="none", marker="o", color=c, mfc=c if k == "design" else "none",
-                      label=f"{k} (bottom)") for k, c in colours.items()]
-    handles.append(Line2D([], [], color="tab:green", label="Tanimoto p1 = 2.2 ρ g a"))
-    handles += [Line2D([], [], ls="none", marker=markers[s], color="0.3", label=f"slope {s}") for s in slopes]
+    handles = [plt.Line2D([], [], ls="none", marker="o", color=c, mfc=c if k == "design" else "none",
+                          label=f"{k} (bottom)") for k, c in colours.items()]
+    handles.append(plt.Line2D([], [], color="tab:green", label="Tanimoto p1 = 2.2 ρ g a"))
+    handles += [plt.Line2D([], [], ls="none", marker=markers[s], color="0.3", label=f"slope {s}") for s in slopes]
     ax.legend(handles=handles, fontsize=8, loc="upper left")
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)

@@ -10,7 +10,10 @@ import pytest
 from conftest import CASES, mps_flume
 from mps_petsc.app import cli
 from mps_petsc.case import budget
-from mps_petsc.case.schema import SCHEMA, CaseError, Tables, Variant, load_case
+from mps_petsc.case.errors import CaseError
+from mps_petsc.case.keys import Tables, Variant
+from mps_petsc.case.load import load_case
+from mps_petsc.case.schema import SCHEMA
 from mps_petsc.particles import DUMMY, FLUID, WALL
 from mps_petsc.scene.build import make_scene
 

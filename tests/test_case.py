@@ -5,7 +5,11 @@ from pathlib import Path
 
 import pytest
 
-from mps_petsc.case.schema import SCHEMA, CaseError, domain_box, load_case, parse_override
+from mps_petsc.case.errors import CaseError
+
+from mps_petsc.case.load import load_case, parse_override
+
+from mps_petsc.case.schema import SCHEMA, domain_box
 
 CASES = Path(__file__).resolve().parent.parent / "cases"
 

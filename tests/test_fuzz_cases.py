@@ -17,7 +17,9 @@ from hypothesis import strategies as st
 from conftest import CASES, mps_flume
 from mps_petsc.app import cli
 from mps_petsc.case import budget
-from mps_petsc.case.schema import SCHEMA, CaseError, load_case
+from mps_petsc.case.errors import CaseError
+from mps_petsc.case.load import load_case
+from mps_petsc.case.schema import SCHEMA
 
 SHIPPED = sorted(glob.glob(os.path.join(CASES, "*.toml")))
 # the same cases made coarse, for the runs of the command line: (file, l0, dt)

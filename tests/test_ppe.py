@@ -6,7 +6,7 @@ import pytest
 from petsc4py import PETSc
 
 from conftest import CASES
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.particles import FLUID
 from mps_petsc.simulation.step import Simulation

@@ -16,7 +16,7 @@ import pytest
 from mpi4py import MPI
 
 from conftest import CASES
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.measure.probes import Probes
 from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.particles import DUMMY, FLUID, WALL, Particles

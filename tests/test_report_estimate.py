@@ -13,7 +13,7 @@ import pytest
 
 from conftest import CASES, FLUME_CASE, FLUME_SET, mps_flume
 from figures import TAB_BLUE, TAB_ORANGE, check_png, colour_pixels
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.output.atomic import write_h5_atomic
 from mps_petsc.post.report import write_report
 from mps_petsc.shallow.flume import Flume

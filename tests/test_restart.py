@@ -339,7 +339,7 @@ def test_snapshot_writer_resumes(tmp_path):
 def test_restart_may_change_the_preconditioner_schedule_but_not_the_physics():
     """solver.pc_reuse and pc_rebuild_growth are free between segments (they change no result already
     computed; run/bench --at compares them from one start); a physics key is not."""
-    from mps_petsc.case.schema import load_case
+    from mps_petsc.case.load import load_case
     from mps_petsc.output.checkpoint import case_hash
     path = os.path.join(CASES, "dam_break.toml")
     base = case_hash(load_case(path))

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import mps_flume
-from mps_petsc.case.schema import CaseError, load_case
+from mps_petsc.case.errors import CaseError
+from mps_petsc.case.load import load_case
 from mps_petsc.output.probes import read_probes
 
 STILL = """

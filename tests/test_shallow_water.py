@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import CASES, mps_flume
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.post import formulas
 from mps_petsc.shallow.flume import Flume, estimate
 from mps_petsc.shallow.solver import ShallowWater, wall_depth

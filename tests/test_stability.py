@@ -326,7 +326,7 @@ def test_violent_impact_wall_pressure(impact):
 # --- NaN/Inf caught in the step they appear -----------------------------------------------------
 
 def _simulation(viscosity):
-    from mps_petsc.case.schema import load_case
+    from mps_petsc.case.load import load_case
     from mps_petsc.simulation.step import Simulation
     case = load_case(TANK, ["particles.l0=0.05", "time.dt=0.005", f"physics.viscosity={str(viscosity).lower()}"])
     sim = Simulation(case)

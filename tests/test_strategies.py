@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import CASES
-from mps_petsc.case.schema import CaseError, load_case
+from mps_petsc.case.errors import CaseError
+from mps_petsc.case.load import load_case
 
 from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.mps import kernels

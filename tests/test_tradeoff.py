@@ -10,7 +10,7 @@ from conftest import CASES, mps_flume
 from figures import check_png
 from mps_petsc.case import presets
 from mps_petsc.tools import tradeoff
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.tools.convergence import observed_order
 from mps_petsc.scene.build import make_scene
 

@@ -9,7 +9,8 @@ import pytest
 
 from conftest import CASES, mps_flume
 from mps_petsc.output.probes import read_probes
-from mps_petsc.case.schema import CaseError, load_case
+from mps_petsc.case.errors import CaseError
+from mps_petsc.case.load import load_case
 from mps_petsc.scene.wavemaker import Piston, Regular, Solitary
 
 S, T, L0 = 0.15, 1.0, 0.025

@@ -32,7 +32,8 @@ import sys
 import tomllib
 
 from ..case.presets import names as preset_names
-from ..case.schema import CaseError, load_case
+from ..case.errors import CaseError
+from ..case.load import load_case
 from ..post.report import write_report, write_sweep_report
 from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, stabilize_csv
 from ..tools import tradeoff

@@ -7,7 +7,7 @@ The case's time.dt is not used: the scheme takes its own CFL steps (shallow/solv
 """
 import os
 
-from ..case.schema import CaseError
+from ..case.errors import CaseError
 from ..shallow.files import write
 from ..shallow.flume import Unsupported, estimate
 from .errors import UsageError

@@ -8,7 +8,7 @@ float, so an absurd case (l0 = 1e-9) gives an absurd number, never a MemoryError
 import math
 import os
 
-from .schema import CaseError
+from .errors import CaseError
 
 # Bytes, from the arrays the code allocates (see the sums in `memory`), calibrated on this machine:
 BASELINE = 206e6        # one rank after imports, the numba cache and a 470-particle run (measured)

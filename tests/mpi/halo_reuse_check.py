@@ -15,7 +15,7 @@ import numpy as np
 from mpi4py import MPI
 
 from mps_petsc.case.budget import REBUILD_DISTANCE
-from mps_petsc.case.schema import load_case
+from mps_petsc.case.load import load_case
 from mps_petsc.simulation.step import Simulation, warm_up
 
 comm = MPI.COMM_WORLD

@@ -6,7 +6,7 @@ import os
 import numpy as np
 
 from ... import data
-from ...case.schema import load_case
+from ...case.load import load_case
 from ...output.probes import read_probes
 from ...post.validation import front_errors, load_martin_moyce, wall_force_error
 from ...scene.build import make_scene

@@ -5,7 +5,7 @@ import re
 from dataclasses import dataclass, field
 
 from ... import data
-from ...case.schema import load_case
+from ...case.load import load_case
 from ...scene.build import make_scene
 
 CASES = data.path("cases")

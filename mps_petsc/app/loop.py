@@ -18,7 +18,8 @@ from ..output.snapshots import SnapshotWriter
 from ..post.analysis import analyze
 from ..post.force import analyze_force
 from ..simulation.errors import RunError
-from ..simulation.step import Simulation, warm_up
+from ..simulation.step import Simulation
+from ..simulation.warm_up import warm_up
 from ..solver import options, ppe
 from .errors import error
 from .progress import Progress

@@ -16,7 +16,8 @@ from mpi4py import MPI
 
 from mps_petsc.case.budget import REBUILD_DISTANCE
 from mps_petsc.case.load import load_case
-from mps_petsc.simulation.step import Simulation, warm_up
+from mps_petsc.simulation.step import Simulation
+from mps_petsc.simulation.warm_up import warm_up
 
 comm = MPI.COMM_WORLD
 case = load_case("cases/dam_break.toml", ["particles.l0=0.0146"])

@@ -1,0 +1,42 @@
+"""What the outputs take from every rank: the owned particles on rank 0, and the collision model's
+velocity changes summed over ranks (a part of Simulation, simulation/step.py)."""
+import numpy as np
+
+from ..parallel.comm import allreduce_sum
+
+
+class Gather:
+    def collision_sums(self):
+        """collision_dv summed over ranks (collective; a checkpoint stores it, rank 0 takes it back)."""
+        return allreduce_sum(self.comm, self.collision_dv)
+
+    def collision_impulse(self):
+        """Momentum the collision model took from the water over the run, N s per metre of width (each
+        particle rho l0^2 per metre): {"wall": [Jx, Jy], "fluid": [Jx, Jy], "fluid_abs": J} (collective).
+        At walls J is the impulse the wall received (water running into the far wall: Jx > 0); between
+        fluid particles the pairs cancel (J ~ 0 to rounding) and fluid_abs sums each particle's |m dv|."""
+        m = self.rho * self.l0**2
+        d = self.collision_sums()
+        taken = -m * d[:4] + 0.0  # + 0.0: no -0.0 where nothing collided
+        return {"wall": taken[:2].tolist(), "fluid": taken[2:].tolist(), "fluid_abs": float(m * d[4])}
+
+    def gather_owned(self, names):
+        """({field: owned values of rank 0, then rank 1, ...}, owned counts) on rank 0, (None, None)
+        elsewhere (collective)."""
+        n = self.parts.n_owned
+        counts = self.comm.gather(n, root=0)
+        out = {}
+        for k in names:
+            a = np.ascontiguousarray(self.parts.a[k][:n])
+            buf = np.empty(sum(counts), a.dtype) if self.rank == 0 else None
+            self.comm.Gatherv(a, (buf, counts) if self.rank == 0 else None, root=0)
+            out[k] = buf
+        return (out, np.array(counts, np.int64)) if self.rank == 0 else (None, None)
+
+    def gather_particles(self, names=("x", "y", "u", "v", "p", "n", "kind", "body", "gid")):
+        """Owned fields of all ranks on rank 0, sorted by global id (so output ignores the rank count)."""
+        out, _ = self.gather_owned(names)
+        if out is None:
+            return None
+        order = np.argsort(out["gid"], kind="stable")
+        return {k: v[order] for k, v in out.items()}

@@ -1,0 +1,79 @@
+"""The Simulation's pressure system: the PPE numbering, the number density and free-surface rule
+that choose the solved rows, and the matrix with the chosen source (a part of Simulation,
+simulation/step.py; the strategies are mps/surface/, mps/source/, mps/wall/support.py)."""
+import numpy as np
+
+from ..mps import kernels
+from ..mps.source import density as density_source, hs, mixed
+from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
+from ..mps.wall import support
+from ..particles import DUMMY
+from ..solver.ppe import INT_TYPE, assemble
+
+
+class Pressure:
+    def number_rows(self):
+        """PPE numbering, fixed between halo builds: every fluid and wall particle is a row, numbered
+        globally (exclusive scan of the owned counts); the ghosts' numbers come from their owners."""
+        P, n = self.parts, self.parts.n_owned
+        self.rows = np.flatnonzero(P.kind[:n] != DUMMY)
+        lo = self.slabs.exscan(self.rows.size)
+        self.row_range = (lo, lo + self.rows.size)  # this rank's PPE rows (and its diagonal block's columns)
+        self.m_global = self.slabs.sum(self.rows.size)
+        self.col = np.full(P.size, -1, INT_TYPE)
+        self.col[self.rows] = lo + np.arange(self.rows.size)
+        self.slabs.refresh(P, ("col",), extra={"col": self.col})
+
+    def pressure_rows(self, P, ptr, idx):
+        """Number density at the predicted positions, and which rows are solved (owned rows of the
+        returned mask). A fluid particle on the free surface (n < beta n0) gets the Dirichlet row
+        p = 0. A wall particle is solved when wet (a fluid particle within re) and Dirichlet when
+        dry: the free-surface rule is not applied to walls, whose missing neighbours are the dry
+        side, not a surface. A p = 0 wall next to squeezed water would pull it into the bed, as seen
+        at the flume's shoreline."""
+        n = P.n_owned
+        wet = self.scratch.get("wet", n, np.int8)
+        # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
+        self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
+        kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
+        solved = np.zeros(P.size, np.int8)
+        m = self.case["mps"]
+        if m["surface_asymmetry"] > 0:
+            ns = self.scratch.get("n_surface", n, np.float64)
+            asym = self.scratch.get("asym_surface", n, np.float64)
+            surface_asymmetry.density_asymmetry(P.x, P.y, n, ptr, idx, self.re_s, self.n0_s, ns, asym,
+                                                self.w_pair if self.re_s == self.re_n else np.zeros(0))
+            surface_asymmetry.unknowns(P.kind, ns, asym, wet, self.n0_s, self.beta, self.asym_min, n, solved)
+        elif self.re_s == self.re_n and m["count_ratio"] == 0:
+            surface_density.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
+        else:
+            ns = self.scratch.get("n_surface", n, np.float64)
+            cnt = self.scratch.get("count_surface", n, np.int64)
+            surface_count.surface_density(P.x, P.y, P.kind, n, ptr, idx, self.re_s, ns, cnt)
+            surface_count.unknowns_two_criteria(P.kind, ns, cnt, wet, self.beta * self.n0_s,
+                                             self.count_min if m["count_ratio"] > 0 else np.inf, n, solved)
+        return solved
+
+    def pressure_system(self, P, ptr, idx, solved):
+        """PETSc matrix of -lap p (owned rows), its rhs rho/dt^2 (n* - n0)/n0 and the guess. The ghosts'
+        solved must be current."""
+        blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, idx, self.re_l, self.lap_coef, self.col, solved,
+                          self.lap_coef * self.n0_l, *self.row_range, self.scratch,
+                          self.w_pair if self.re_l == self.re_n else None)
+        rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
+        src = self.case["mps"]["source"]
+        if src == "density":
+            density_source.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
+                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess)
+        elif src == "mixed":
+            div = self.scratch.get("div", self.rows.size, np.float64)
+            mixed.divergence(P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
+            mixed.mixed_source(self.rows, P.kind, solved, P.n, self.n0, div, self.rho, self.dt,
+                                    self.case["mps"]["source_gamma"], P.p, rhs, guess)
+        else:
+            hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
+                                 self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)
+        if self.case["mps"]["wall_source"] == "support":
+            support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs,
+                                      self.w_pair if self.re_l == self.re_n else np.zeros(0))
+        return self.solver.matrix(blocks, self.m_global), rhs, guess

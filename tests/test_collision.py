@@ -1,4 +1,4 @@
-"""The collision guard, mps/kernels.py `collision` (Koshizuka's model), on hand-made particle pairs whose
+"""The collision guard, mps/collision.py (Koshizuka's model), on hand-made particle pairs whose
 answers follow from the impulse along the line of centres:
 
 - two fluid particles (equal masses) closer than `dist` and approaching each lose (1+e)/2 of the
@@ -13,7 +13,7 @@ Every expected number below is worked out by hand from those rules, not taken fr
 import numpy as np
 import pytest
 
-from mps_petsc.mps import kernels
+from mps_petsc.mps.collision import collision
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.particles import DUMMY, FLUID, WALL
 
@@ -27,7 +27,7 @@ def collide(x, y, u, v, kind, dist=DIST, wall_dist=WALL_DIST, e=E, dt=DT):
     x, y, u, v = (np.array(a, float) for a in (x, y, u, v))
     kind = np.array(kind, np.int8)
     ptr, idx = neighbor_list(x, y, x.size, L0)   # every pair within l0: more than either distance
-    kernels.collision(x, y, u, v, kind, x.size, ptr, idx, dist, wall_dist, e, dt, np.zeros((4, x.size)))
+    collision(x, y, u, v, kind, x.size, ptr, idx, dist, wall_dist, e, dt, np.zeros((4, x.size)))
     return x, y, u, v
 
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import DATA
-from mps_petsc.mps import kernels
+from mps_petsc.mps import kernels, weights
+from mps_petsc.mps.collision import collision
 from mps_petsc.mps.gradient import pressure as gradient
 from mps_petsc.mps.neighbors import NeighborSearch, neighbor_list
 from mps_petsc.particles import FLUID
@@ -33,7 +34,7 @@ def rows():
 
 @pytest.mark.parametrize("row", rows(), ids=lambda r: f"re={r['re_over_l0']}")
 def test_lattice_constants_match_reference(row):
-    n0, lam = kernels.lattice_constants(row["re_over_l0"], L0)
+    n0, lam = weights.lattice_constants(row["re_over_l0"], L0)
     assert n0 == pytest.approx(row["n0"], rel=2e-5)
     assert lam / L0**2 == pytest.approx(row["lambda_over_l0_sq"], rel=2e-5)
 
@@ -46,7 +47,7 @@ def test_number_density_of_interior_is_n0(re_l0):
     n, wet = np.empty(x.size), np.empty(x.size, np.int8)
     kernels.number_density(x, y, np.zeros(x.size, np.int8), x.size, ptr, idx, re, n, wet, np.empty(idx.size))
     assert wet.all()  # every particle here is fluid with fluid neighbours
-    n0, _ = kernels.lattice_constants(re_l0, L0)
+    n0, _ = weights.lattice_constants(re_l0, L0)
     inner = interior(x, y, re)
     assert inner.size > 0
     np.testing.assert_allclose(n[inner], n0, rtol=1e-12)
@@ -58,12 +59,12 @@ def test_number_density_of_interior_is_n0(re_l0):
 def test_laplacian_of_quadratic_is_exact(re_l0):
     x, y = lattice()
     re = re_l0 * L0
-    n0, lam = kernels.lattice_constants(re_l0, L0)
+    n0, lam = weights.lattice_constants(re_l0, L0)
     f = 3.0 * x**2 - 1.5 * x * y + 2.0 * y**2 + 0.7 * x - 4.0 * y + 1.0  # lap f = 6 + 4 = 10
     ptr, idx = neighbor_list(x, y, x.size, re)
     ax, ay = np.empty(x.size), np.empty(x.size)
     kind = np.zeros(x.size, np.int8)  # fluid: the viscous term is computed there
-    kernels.viscous_acceleration(x, y, f, -2 * f, kind, x.size, ptr, idx, re, 2 * kernels.DIM / (lam * n0),
+    kernels.viscous_acceleration(x, y, f, -2 * f, kind, x.size, ptr, idx, re, 2 * weights.DIM / (lam * n0),
                                  0.5, ax, ay)
     np.testing.assert_allclose(ax[interior(x, y, re)], 0.5 * 10.0, rtol=1e-9)    # nu lap f
     np.testing.assert_allclose(ay[interior(x, y, re)], -2 * 0.5 * 10.0, rtol=1e-9)
@@ -74,7 +75,7 @@ def test_laplacian_of_quadratic_is_exact(re_l0):
 def test_gradient_of_linear_is_exact(pmin, re_l0):
     x, y = lattice()
     re = re_l0 * L0
-    n0, _ = kernels.lattice_constants(re_l0, L0)
+    n0, _ = weights.lattice_constants(re_l0, L0)
     p = 5000.0 - 1200.0 * x + 9810.0 * y
     kind = np.full(x.size, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, x.size, re)
@@ -95,7 +96,7 @@ def test_pmin_scale_spans_the_seed_and_pmin_forms():
     x, y = lattice()
     x, y = x + rng.uniform(-0.2, 0.2, x.size) * L0, y + rng.uniform(-0.2, 0.2, y.size) * L0
     re = 4.0 * L0
-    n0, _ = kernels.lattice_constants(4.0, L0)
+    n0, _ = weights.lattice_constants(4.0, L0)
     p = rng.uniform(0.0, 4000.0, x.size)
     kind = np.full(x.size, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, x.size, re)
@@ -148,6 +149,6 @@ def test_collision_removes_approach_and_keeps_momentum():
     u, v = np.array([1.0, -1.0]), np.zeros(2)
     kind = np.full(2, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, 2, L0)
-    kernels.collision(x, y, u, v, kind, 2, ptr, idx, 0.5 * L0, 0.5 * L0, 0.2, 1e-3, np.zeros((4, 2)))
+    collision(x, y, u, v, kind, 2, ptr, idx, 0.5 * L0, 0.5 * L0, 0.2, 1e-3, np.zeros((4, 2)))
     assert u[0] + u[1] == pytest.approx(0.0, abs=1e-14)
     assert u[1] - u[0] == pytest.approx(0.2 * 2.0)

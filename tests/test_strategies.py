@@ -9,7 +9,7 @@ from mps_petsc.case.errors import CaseError
 from mps_petsc.case.load import load_case
 
 from mps_petsc.measure.sensors import sensor_sums
-from mps_petsc.mps import kernels
+from mps_petsc.mps import kernels, weights
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.mps.source import hs, mixed
 from mps_petsc.mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
@@ -36,7 +36,7 @@ def inner(x, y, re):
 def test_divergence_of_linear_field_is_exact_and_of_uniform_flow_zero(re_l0):
     x, y = lattice()
     re = re_l0 * L0
-    n0, _ = kernels.lattice_constants(re_l0, L0)
+    n0, _ = weights.lattice_constants(re_l0, L0)
     ptr, idx = neighbor_list(x, y, x.size, re)
     rows = np.arange(x.size)
     div = np.empty(x.size)
@@ -51,7 +51,7 @@ def test_divergence_of_linear_field_is_exact_and_of_uniform_flow_zero(re_l0):
 def test_mixed_source_compression_gives_pressure_and_rest_none():
     x, y = lattice()
     re = 2.1 * L0
-    n0, _ = kernels.lattice_constants(2.1, L0)
+    n0, _ = weights.lattice_constants(2.1, L0)
     ptr, idx = neighbor_list(x, y, x.size, re)
     rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
     div = np.empty(x.size)
@@ -77,7 +77,7 @@ def test_hs_source_is_the_rate_of_change_of_number_density(re_l0):
     rng = np.random.default_rng(1)
     u, v = rng.normal(size=x.size), rng.normal(size=x.size)
     re = re_l0 * L0
-    n0, _ = kernels.lattice_constants(re_l0, L0)
+    n0, _ = weights.lattice_constants(re_l0, L0)
     ptr, idx = neighbor_list(x, y, x.size, re * 1.2)
     rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
     rho, dt = 1000.0, 1e-3
@@ -104,7 +104,7 @@ def test_ecs_adds_source_only_where_the_error_grows():
     back towards n0) gets none extra."""
     x, y = lattice()
     re = 2.1 * L0
-    n0, _ = kernels.lattice_constants(2.1, L0)
+    n0, _ = weights.lattice_constants(2.1, L0)
     ptr, idx = neighbor_list(x, y, x.size, re)
     rows, kind, solved = np.arange(x.size), np.zeros(x.size, np.int8), np.ones(x.size, np.int8)
     k = inner(x, y, re)
@@ -135,22 +135,22 @@ def surface_rows(rule):
     n = x.size
     nd, wet, solved = np.empty(n), np.empty(n, np.int8), np.zeros(n, np.int8)
     if rule == "density 4 l0":
-        n0, _ = kernels.lattice_constants(4.0, L0)
+        n0, _ = weights.lattice_constants(4.0, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         surface_density.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
     elif rule == "asymmetry 2.1 l0":
-        n0, _ = kernels.lattice_constants(2.1, L0)
+        n0, _ = weights.lattice_constants(2.1, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         asym = np.empty(n)
         surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym, np.zeros(0))
         surface_asymmetry.unknowns(kind, nd, asym, wet, n0, 0.97, 0.6 * surface_asymmetry.flat_asymmetry(2.1),
                                    n, solved)
     else:
-        n0, _ = kernels.lattice_constants(2.1, L0)
+        n0, _ = weights.lattice_constants(2.1, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         cnt = np.empty(n, np.int64)
         surface_count.surface_density(x, y, kind, n, ptr, idx, 2.1 * L0, nd, cnt)
-        surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 0.97 * n0, 0.85 * kernels.lattice_count(2.1),
+        surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 0.97 * n0, 0.85 * weights.lattice_count(2.1),
                                             n, solved)
     # rows of p = 0 fluid in the middle column (away from the open sides)
     mid = (np.abs(x - 6.5 * L0) < 1e-9) & (kind == FLUID)
@@ -172,7 +172,7 @@ def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
     n = x.size
     kind = np.full(n, FLUID, np.int8)
     ptr, idx = neighbor_list(x, y, n, 2.1 * L0)
-    n0, _ = kernels.lattice_constants(2.1, L0)
+    n0, _ = weights.lattice_constants(2.1, L0)
     nd, asym, wet = np.empty(n), np.empty(n), np.zeros(n, np.int8)
     surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 2.1 * L0, n0, nd, asym, np.zeros(0))
     # the density pass's pair weights, reused at the same radius, give the same answer
@@ -208,7 +208,7 @@ def test_flat_surface_asymmetry_matches_a_hand_count():
 
 
 def test_lattice_count_matches_the_lattice():
-    assert kernels.lattice_count(2.1) == 12 and kernels.lattice_count(4.0) == 48
+    assert weights.lattice_count(2.1) == 12 and weights.lattice_count(4.0) == 48
 
 
 def test_sensor_reads_wall_particles_over_its_face_only():
@@ -243,7 +243,7 @@ def test_symmetric_gradient_conserves_momentum_and_is_consistent_on_the_lattice(
     from mps_petsc.mps.gradient import pressure
     symmetric = pressure.FORMS["symmetric"]
     re = 4.0 * L0
-    n0, _ = kernels.lattice_constants(4.0, L0)
+    n0, _ = weights.lattice_constants(4.0, L0)
     x, y = lattice(jitter=0.2, seed=5)
     ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
     rng = np.random.default_rng(1)
@@ -275,7 +275,7 @@ def test_shifting_orders_disordered_water_and_leaves_a_lattice_and_still_water_a
     distances falls); at a Dirichlet (surface) row it moves only along the surface."""
     from mps_petsc.mps.shifting import fickian
     re = 4.0 * L0
-    n0, _ = kernels.lattice_constants(4.0, L0)
+    n0, _ = weights.lattice_constants(4.0, L0)
     flat = surface_asymmetry.flat_asymmetry(4.0)
     dt = 1e-3
 

@@ -4,7 +4,7 @@ import math
 import numpy as np
 
 from ..case import budget
-from ..mps.kernels import lattice_constants
+from ..mps.weights import lattice_constants
 from ..particles import KIND_NAMES
 from ..case.presets import describe
 from ..scene.build import make_scene

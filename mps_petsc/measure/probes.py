@@ -11,7 +11,7 @@
 import numpy as np
 from numba import njit
 
-from ..mps.kernels import weight
+from ..mps.weights import weight
 from ..parallel.comm import reduce_max_to_root, reduce_sum_to_root
 from ..particles import FLUID, DUMMY
 from .sensors import sensor_sums

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..mps import kernels
+from ..mps.health import health
 from ..parallel.comm import allreduce_max
 from .errors import RunError
 
@@ -18,8 +18,8 @@ class Checks:
         n = P.n_owned
         x0, x1, y0, y1 = self.limits
         flags, where = np.zeros(5), np.empty(3, np.int64)
-        kernels.health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
-                       self.dt, self.l0, flags, where)
+        health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
+               self.dt, self.l0, flags, where)
         glob = allreduce_max(self.comm, flags)
         self.moved = math.sqrt(glob[4])
         self.max_courant = max(self.max_courant, self.courant(glob[3]))

@@ -14,7 +14,8 @@ import numpy as np
 
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..measure.probes import Probes
-from ..mps import kernels
+from ..mps import kernels, weights
+from ..mps.collision import collision
 from ..mps.gradient import pressure as gradient
 from ..mps.neighbors import NeighborSearch
 from ..mps.scratch import Scratch
@@ -51,9 +52,9 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         l0 = self.l0 = scene.l0
         self.re_n, self.re_l = m["re_density"] * l0, m["re_laplacian"] * l0
         self.re_max = max(self.re_n, self.re_l)
-        self.n0, self.lam = kernels.lattice_constants(m["re_density"], l0)
-        self.n0_l, self.lam_l = kernels.lattice_constants(m["re_laplacian"], l0)
-        self.lap_coef = 2 * kernels.DIM / (self.lam_l * self.n0_l)
+        self.n0, self.lam = weights.lattice_constants(m["re_density"], l0)
+        self.n0_l, self.lam_l = weights.lattice_constants(m["re_laplacian"], l0)
+        self.lap_coef = 2 * weights.DIM / (self.lam_l * self.n0_l)
         tc = case["time"]
         self.dt, self.rho = tc["dt"], ph["rho"]
         self.dt_max, self.adaptive, self.courant_target = tc["dt"], tc["adaptive"], tc["courant_max"]
@@ -67,8 +68,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         self.g = ph["g"]
         self.beta = m["beta"]
         self.re_s = (m["surface_radius"] or m["re_density"]) * l0
-        self.n0_s, _ = kernels.lattice_constants(self.re_s / l0, l0)
-        self.count_min = m["count_ratio"] * kernels.lattice_count(self.re_s / l0)
+        self.n0_s, _ = weights.lattice_constants(self.re_s / l0, l0)
+        self.count_min = m["count_ratio"] * weights.lattice_count(self.re_s / l0)
         self.asym_min = m["surface_asymmetry"] * surface_asymmetry.flat_asymmetry(self.re_s / l0)
         # shifting keeps to the surface's tangent where the neighbourhood is half a flat surface's asymmetry
         self.shift_surface = 0.5 * surface_asymmetry.flat_asymmetry(m["re_density"])
@@ -151,8 +152,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         if col_cfg["enabled"]:
             with self.phase("other"):
                 split = self.scratch.get("collision_parts", 4 * n, np.float64).reshape(4, n)
-                kernels.collision(P.x, P.y, P.u, P.v, P.kind, n, ptr, idx, col_cfg["distance"] * self.l0,
-                                  col_cfg["wall_distance"] * self.l0, col_cfg["restitution"], dt, split)
+                collision(P.x, P.y, P.u, P.v, P.kind, n, ptr, idx, col_cfg["distance"] * self.l0,
+                          col_cfg["wall_distance"] * self.l0, col_cfg["restitution"], dt, split)
                 self.collision_dv[:4] += split.sum(axis=1)
                 self.collision_dv[4] += np.hypot(split[2], split[3]).sum()
             with self.phase("halo"):

@@ -6,6 +6,8 @@ from ..measure.probes import _gauge_strips, _pressure_sums
 from ..measure.sensors import sensor_sums
 from ..measure.wall_force import wall_force_sums
 from ..mps import kernels
+from ..mps.collision import collision
+from ..mps.health import health
 from ..mps.gradient import pressure as gradient
 from ..mps.neighbors import neighbor_list
 from ..mps.shifting import fickian
@@ -27,7 +29,7 @@ def warm_up():
     ptr, idx = neighbor_list(x, y, n, 0.25)
     kernels.viscous_acceleration(x, y, u, v, kind, n, ptr, idx, 0.25, 1.0, 1e-6, ax, ay)
     kernels.explicit_step(x, y, u, v, kind, n, ax, ay, 0.0, -9.81, 1e-3)
-    kernels.collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3, np.zeros((4, n)))
+    collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3, np.zeros((4, n)))
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
@@ -38,7 +40,7 @@ def warm_up():
     assemble(x, y, kind, rows, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
     assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
     density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
-    kernels.health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
+    health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
     dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, 1, True, gx, gy, w_pair, 1.0)

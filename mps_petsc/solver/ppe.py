@@ -11,7 +11,7 @@ import numba
 import numpy as np
 from petsc4py import PETSc
 
-from ..mps import kernels
+from ..mps.ppe_rows import chunk_room, ppe_rows
 from ..parallel.comm import any_true
 from ..case.presets import flag_values
 from ..mps.scratch import chunks, close_gaps
@@ -57,12 +57,12 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
     col = col.astype(it, copy=False)
     hi = np.iinfo(it).max if hi is None else hi
     bounds = chunks(rows.size, parts or numba.get_num_threads())
-    base = kernels.chunk_room(ptr, rows, bounds)
+    base = chunk_room(ptr, rows, bounds)
     blocks = [(get(f"c{b}", base[-1], it), get(f"v{b}", base[-1], np.float64), get(f"n{b}", rows.size, np.int64))
               for b in range(2)]
     (dc, dv, dn), (oc, ov, on) = blocks
-    kernels.ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
-                     lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
+    ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
+             lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
     out = []
     for cols, vals, count in blocks:
         indptr = np.zeros(rows.size + 1, it)

@@ -6,7 +6,7 @@ of 2 p_i where neighbours crowd. (The literal CMPS form of Khayyer & Gotoh 2008,
 (p_i + p_j) - (p^_i + p^_j), vanishes on linear fields, where p^ is p shifted by a constant.)"""
 from numba import njit, prange
 
-from ..kernels import DIM
+from ..weights import DIM
 from ...particles import DUMMY, FLUID
 
 FORMS = {"seed": 0, "pmin": 1, "symmetric": 2}   # mps.gradient -> the kernel's form

@@ -14,7 +14,7 @@ carried to the new position to first order, u += (dr . grad) u (Xu, Stansby & La
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import DIM, weight
+from ..weights import DIM, weight
 from ...particles import FLUID
 
 # largest shift in a step, in l0: with 0.2 (Lind et al. 2012 keep shifts under about 0.2 h) and A = 2

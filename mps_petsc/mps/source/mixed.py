@@ -3,7 +3,7 @@
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import DIM, weight
+from ..weights import DIM, weight
 from ...particles import WALL
 
 

@@ -10,7 +10,7 @@ exceeds alpha times a flat surface's, or it is sparse (n < SPARSE n0: spray, wha
 import numpy as np
 from numba import njit, prange
 
-from ..kernels import pair_weight
+from ..weights import pair_weight
 from ...particles import FLUID, WALL
 
 SPARSE = 0.8   # n/n0 under which a particle is spray, whatever its symmetry
@@ -30,7 +30,7 @@ def flat_asymmetry(re_over_l0):
 @njit(cache=True, parallel=True)
 def density_asymmetry(x, y, n_rows, ptr, idx, re, n0, nd, asym, w_pair):
     """Number density (all kinds) at radius re and |sum_j e_ij w_ij| / n0 of each row. w_pair: the
-    density pass's weights when its radius is re, else empty (kernels.pair_weight)."""
+    density pass's weights when its radius is re, else empty (weights.pair_weight)."""
     for i in prange(n_rows):
         s = 0.0
         ax = 0.0

@@ -7,7 +7,7 @@ the top row is Dirichlet, where the density at 4 l0 makes three rows p = 0.
 """
 from numba import njit, prange
 
-from ..kernels import _dist, weight
+from ..weights import dist, weight
 from ...particles import FLUID, WALL
 
 
@@ -18,7 +18,7 @@ def surface_density(x, y, kind, n_rows, ptr, idx, re, nd, count):
         s = 0.0
         c = 0
         for k in range(ptr[i], ptr[i + 1]):
-            r = _dist(x, y, i, idx[k])
+            r = dist(x, y, i, idx[k])
             if r <= re:
                 s += weight(r, re)
                 c += 1

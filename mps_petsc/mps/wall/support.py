@@ -9,7 +9,7 @@ weight that falls on fluid and wall neighbours is the half-cell of a finite-volu
 """
 from numba import njit, prange
 
-from ..kernels import pair_weight
+from ..weights import pair_weight
 from ...particles import DUMMY, WALL
 
 

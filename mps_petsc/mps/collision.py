@@ -1,0 +1,60 @@
+"""The collision guard: Koshizuka's model for particles closer than a set distance."""
+import numpy as np
+from numba import njit, prange
+
+from ..particles import FLUID
+
+
+@njit(cache=True, parallel=True)
+def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, dt, parts):
+    """Koshizuka's collision model: a fluid particle closer than `dist` to another fluid particle (or
+    `wall_dist` to a wall or dummy particle: above l0/2 it cannot slip between two of them) and approaching it
+    loses the approaching part of the relative normal velocity, (1+e)/2 of it against a fluid
+    particle (equal masses), (1+e) of it against a wall. Jacobi form: velocities before the
+    correction are read, so the result does not depend on the particle order (or rank count).
+
+    parts (4, >= n_rows): each row's velocity change split by encounter, [du, dv] against walls and
+    dummies, then [du, dv] against fluid; every row writes only its own column (no shared sums).
+    The velocity update itself is the sum of both, accumulated as before."""
+    du = np.zeros(n_rows)
+    dv = np.zeros(n_rows)
+    reach2 = max(dist, wall_dist) ** 2
+    for i in prange(n_rows):
+        wu = 0.0
+        wv = 0.0
+        fu = 0.0
+        fv = 0.0
+        if kind[i] == FLUID:
+            for k in range(ptr[i], ptr[i + 1]):
+                j = idx[k]
+                rx = x[j] - x[i]
+                ry = y[j] - y[i]
+                r2 = rx * rx + ry * ry
+                if r2 >= reach2:   # most neighbours: no square root
+                    continue
+                r = np.sqrt(r2)
+                if r >= (dist if kind[j] == FLUID else wall_dist) or r <= 0.0:
+                    continue
+                ex = rx / r
+                ey = ry / r
+                vn = (u[i] - u[j]) * ex + (v[i] - v[j]) * ey  # > 0: approaching
+                if vn <= 0.0:
+                    continue
+                f = (1.0 + restitution) * (0.5 if kind[j] == FLUID else 1.0) * vn
+                du[i] -= f * ex
+                dv[i] -= f * ey
+                if kind[j] == FLUID:
+                    fu -= f * ex
+                    fv -= f * ey
+                else:
+                    wu -= f * ex
+                    wv -= f * ey
+        parts[0, i] = wu
+        parts[1, i] = wv
+        parts[2, i] = fu
+        parts[3, i] = fv
+    for i in prange(n_rows):
+        u[i] += du[i]
+        v[i] += dv[i]
+        x[i] += dt * du[i]
+        y[i] += dt * dv[i]

@@ -1,0 +1,44 @@
+"""The step's checks as one numba pass: non-finite values, a particle too fast or out of the domain,
+the largest displacement since the last halo build (simulation/checks.py reads it)."""
+import numpy as np
+from numba import njit
+
+from ..particles import FLUID
+
+
+@njit(cache=True)
+def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, dt, l0, out, where):
+    """The step's checks in one pass over the owned rows: out = [any non-finite value, any particle
+    moving more than l0 in a step, any fluid particle outside [x0, x1] x [y0, y1], the fastest
+    finite speed, the largest squared displacement from (xb, yb)]; where = the particle of each
+    check (the first non-finite, the fastest, the first outside), -1 for none."""
+    bad = 0.0
+    fast = 0.0
+    gone = 0.0
+    top = -1.0
+    moved = 0.0
+    where[:] = -1
+    for i in range(n_rows):
+        if not (np.isfinite(x[i]) and np.isfinite(y[i]) and np.isfinite(u[i]) and np.isfinite(v[i])
+                and np.isfinite(p[i])):
+            if bad == 0.0:
+                where[0] = i
+            bad = 1.0
+            continue
+        s = np.hypot(u[i], v[i])
+        if s > top:
+            top = s
+            where[1] = i
+        if kind[i] == FLUID and (x[i] < x0 or x[i] > x1 or y[i] < y0 or y[i] > y1) and gone == 0.0:
+            gone = 1.0
+            where[2] = i
+        moved = max(moved, (x[i] - xb[i]) ** 2 + (y[i] - yb[i]) ** 2)
+    if top * dt > l0:
+        fast = 1.0
+    else:
+        where[1] = -1
+    out[0] = bad
+    out[1] = fast
+    out[2] = gone
+    out[3] = max(top, 0.0)
+    out[4] = moved

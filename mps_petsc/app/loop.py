@@ -13,6 +13,7 @@ from mpi4py import MPI
 from ..case import budget
 from ..output import checkpoint
 from ..output.atomic import write_json_atomic
+from ..output.keeper import Keeper
 from ..output.probes import ProbeWriter
 from ..output.snapshots import SnapshotWriter
 from ..post.analysis import analyze
@@ -113,10 +114,10 @@ def run(case, opts, comm):
             probes_w.flush(sync=True)
             snaps.sync()
 
-    keeper = checkpoint.Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
-                               flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
-                                                       "peak_t": peak_t.tolist(),
-                                                       "probe_samples": probes_w.n_samples if rank == 0 else None})
+    keeper = Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
+                    flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
+                                            "peak_t": peak_t.tolist(),
+                                            "probe_samples": probes_w.n_samples if rank == 0 else None})
     if restart:
         keeper.note_restart(header, loop, end)
 

@@ -3,7 +3,7 @@
 probes.py: probes.h5 (ProbeWriter, read_probes); snapshots.py: particles.h5 + particles.xdmf for
 ParaView (SnapshotWriter); atomic.py: files written whole or not at all (text, JSON, small HDF5 files;
 read_h5); json_attrs.py: HDF5 attributes that hold JSON; writer_base.py: what the two writers share;
-checkpoint.py: checkpoint.h5.
+checkpoint.py: checkpoint.h5; keeper.py: when the run loop writes one; stopper.py: the stop on a signal.
 
 Plain serial h5py code, used on MPI rank 0 only (the caller gathers the data).
 Crash safety: HDF5 without SWMR gives no guarantee for a file whose writer dies in the

@@ -1,4 +1,5 @@
-"""Checkpoints (DIR/checkpoint.h5): everything a run needs to continue, and the stop on a signal.
+"""Checkpoints (DIR/checkpoint.h5): everything a run needs to continue (when they are written:
+output/keeper.py; the stop on a signal: output/stopper.py).
 
 Layout: /particles/<field> (every rank's owned particles, rank after rank, each in its own local
 order), /counts (owned per rank), /edges (slab edges), /ksp_its (iterations of every step so far);
@@ -13,9 +14,7 @@ count the particles are sorted by global id and handed out by Slabs' work-balanc
 import contextlib
 import hashlib
 import json
-import math
 import os
-import signal
 import time
 
 import h5py
@@ -23,9 +22,7 @@ import numpy as np
 
 from .atomic import fsync_path
 from .probes import probe_series
-from ..parallel.comm import allreduce_max
 from ..particles import FIELDS, Particles
-from ..simulation.errors import RunError
 
 NAME = "checkpoint.h5"
 FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
@@ -211,110 +208,3 @@ def restore(out, sim, header):
         sim.imbalance = sim.max_imbalance = sim._imbalance()
         sim.counts_at_start = sim.rank_counts()
     return h["loop"]
-
-
-def next_after(t, every, eps):
-    """The first multiple of `every` after t (t itself counts as reached within eps)."""
-    return every * (math.floor((t + eps) / every) + 1)
-
-
-# ---------------------------------------------------------------- the run loop's hooks
-class Keeper:
-    """When the run loop writes a checkpoint and what goes in beside the Simulation: the loop's own
-    state (a callable returning a JSON-able dict), after flushing the outputs (a callable); the
-    whole run's times over restarts; the stop on a signal."""
-
-    def __init__(self, out, sim, loop, every, wall_every, flush, state):
-        self.out, self.sim, self.every, self.flush, self.state = out, sim, every, flush, state
-        self.next_t = loop.get("next_ckpt", every)
-        self.totals = loop.get("totals", {"wall_time_s": 0.0, "startup_s": 0.0, "phase_seconds": {},
-                                          "restarts": []})
-        self.stopper = Stopper(sim.comm, wall_every)
-        self.log = []  # (seconds, bytes) of every checkpoint this segment wrote
-        self.startup = self.t_loop = 0.0
-
-    def note_restart(self, header, loop, end):
-        self.totals["restarts"].append({"t": self.sim.t, "step": self.sim.step_no, "ranks": self.sim.size,
-                                        "ranks_before": header["ranks"] if header else None,
-                                        "checkpoint": loop["reason"], "end_time": end})
-
-    def start(self, startup):
-        self.startup, self.t_loop = startup, time.perf_counter()
-        self.stopper.install()
-
-    def finish(self):
-        self.stopper.uninstall()
-
-    def after_step(self, final):
-        """Collective, once a step: checkpoint if due (or final, or signalled); the signal or 0."""
-        sim = self.sim
-        signum, wall_due = self.stopper.poll()
-        eps = 1e-9 * sim.dt
-        t_due = self.every > 0 and sim.t >= self.next_t - eps
-        if t_due:
-            self.next_t = next_after(sim.t, self.every, eps)
-        if signum or wall_due or t_due or final:
-            self.save(f"signal {signal.Signals(signum).name}" if signum else
-                      "interval" if t_due else "wall clock" if wall_due else "end")
-            self.stopper.reset_wall()
-        return signum
-
-    def save(self, reason):
-        """Outputs on the disk first, then the checkpoint that counts on them."""
-        self.flush()
-        sim = self.sim
-        loop = dict(self.state(), next_ckpt=self.next_t, reason=reason,
-                    totals=self.whole_run(time.perf_counter() - self.t_loop, sim.phase_seconds()))
-        try:
-            self.log.append(write(self.out, sim, loop))
-        except OSError as e:
-            raise RunError(f"step {sim.step_no}, t = {sim.t:.5f} s: {e}") from None
-
-    def whole_run(self, wall, phases):
-        """Times of every segment so far, this one's included."""
-        before = self.totals["phase_seconds"]
-        return dict(self.totals, wall_time_s=self.totals["wall_time_s"] + wall,
-                    startup_s=self.totals["startup_s"] + self.startup,
-                    phase_seconds={k: before.get(k, 0.0) + v for k, v in phases.items()})
-
-    def describe(self):
-        return {"written": len(self.log), "write_s_max": max((c[0] for c in self.log), default=0.0),
-                "bytes": self.log[-1][1] if self.log else 0}
-
-
-class Stopper:
-    """SIGTERM and SIGINT only set a flag; poll() (collective, once a step) tells every rank at
-    the same step whether to stop, and whether the wall-clock checkpoint interval has passed
-    (rank 0's clock decides)."""
-
-    SIGNALS = (signal.SIGTERM, signal.SIGINT)
-
-    def __init__(self, comm, wall_every=None):
-        self.comm, self.wall_every = comm, wall_every
-        self.signum = 0
-        self.last = time.monotonic()
-        self._old = {}
-
-    def _handler(self, signum, frame):
-        self.signum = self.signum or signum
-
-    def install(self):
-        self.last = time.monotonic()
-        for s in self.SIGNALS:
-            self._old[s] = signal.signal(s, self._handler)
-
-    def uninstall(self):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-        self._old = {}
-
-    def poll(self):
-        """(signal number or 0, wall-clock checkpoint due), the same on every rank."""
-        due = self.comm.Get_rank() == 0 and self.wall_every is not None and \
-            time.monotonic() - self.last >= self.wall_every
-        flags = np.array([self.signum, int(due)], np.int64)
-        glob = allreduce_max(self.comm, flags)
-        return int(glob[0]), bool(glob[1])
-
-    def reset_wall(self):
-        self.last = time.monotonic()

@@ -11,7 +11,7 @@ import tomllib
 import pytest
 
 from conftest import CASES, MPS, ROOT, mps_flume
-from mps_petsc.app import cli
+from mps_petsc.app import cli, parser
 from mps_petsc.app.errors import UsageError
 from mps_petsc.app.progress import Progress, clock
 
@@ -104,16 +104,16 @@ def test_bad_flags_are_one_line_exit_2(capsys, tmp_path, monkeypatch, args, frag
 
 
 def test_petsc_words_pass_through_and_ours_keep_negative_values():
-    o = cli.parse(["run", "-ksp_type", "cg", "c.toml", "-pc_type", "gamg", "--out", "d", "-ksp_rtol", "1e-6",
-                   "--set", "physics.g=-9.81", "--progress-every", "0", "-log_view", "-mg_levels_ksp_max_it", "-2"])
+    o = parser.parse(["run", "-ksp_type", "cg", "c.toml", "-pc_type", "gamg", "--out", "d", "-ksp_rtol", "1e-6",
+                      "--set", "physics.g=-9.81", "--progress-every", "0", "-log_view", "-mg_levels_ksp_max_it", "-2"])
     assert o["petsc"] == ["-ksp_type", "cg", "-pc_type", "gamg", "-ksp_rtol", "1e-6", "-log_view",
                           "-mg_levels_ksp_max_it", "-2"]
     assert (o["case"], o["out"], o["set"], o["progress_every"]) == ("c.toml", "d", ["physics.g=-9.81"], 0.0)
-    assert cli.parse(["run", "c.toml", "--out", "d"])["progress_every"] == 30.0
+    assert parser.parse(["run", "c.toml", "--out", "d"])["progress_every"] == 30.0
     with pytest.raises(UsageError, match="--end-time: must be > 0"):        # a value, not a flag
-        cli.parse(["run", "c.toml", "--out", "d", "--end-time", "-0.5"])
+        parser.parse(["run", "c.toml", "--out", "d", "--end-time", "-0.5"])
     # -h is ours (help), -help PETSc's
-    assert cli.parse(["check", "c.toml", "-help"])["petsc"] == ["-help"]
+    assert parser.parse(["check", "c.toml", "-help"])["petsc"] == ["-help"]
 
 
 def test_importing_the_package_and_cli_starts_neither_petsc_nor_mpi():

@@ -259,7 +259,8 @@ def test_checkpoints_leave_the_run_unchanged(DAM, ref, tmp_path):
 
 
 def test_flags():
-    from mps_petsc.app.cli import UsageError, parse
+    from mps_petsc.app.errors import UsageError
+    from mps_petsc.app.parser import parse
     o = parse(["run", "c.toml", "--out", "d", "--restart", "--checkpoint-wall", "600"])
     assert o["restart"] and o["checkpoint_wall"] == 600.0
     for bad, why in ((["--checkpoint-wall", "0"], "must be > 0"), (["--checkpoint-wall", "x"], "expected a number"),

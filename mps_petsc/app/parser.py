@@ -11,7 +11,7 @@ import re
 from ..case.presets import names as preset_names
 from ..post.buffer import DEFAULTS as PAD_DEFAULTS, PAD_THICKNESSES
 from ..post.stabilization import AVERAGE_HALF_WIDTH, MEDIAN_WINDOW
-from ..tools import tradeoff
+from ..tools.tradeoff import cli as tradeoff_cli
 from .errors import UsageError, is_rank0
 
 # our flags that take a value: `--flag value` is read as `--flag=value`, so that a value may start with
@@ -188,7 +188,7 @@ def build_parser():
         p.add_argument("--" + key.replace("_", "-"), type=_number_type(), default=PAD_DEFAULTS[key], metavar="X",
                        help=f"{unit} (default %(default)g)")
     p.add_argument("--out", metavar="DIR", help="where the results go (default DIR/buffer)")
-    tradeoff_usage, tradeoff_about = tradeoff.__doc__.split("\n\n", 2)[1:]
+    tradeoff_usage, tradeoff_about = tradeoff_cli.__doc__.split("\n\n", 2)[1:]
     command("tradeoff", "what each cost-saving setting does to the answer (a sweep of runs)",
             usage=tradeoff_usage.strip(), epilog=tradeoff_about)
     return top

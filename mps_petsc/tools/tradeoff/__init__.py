@@ -1,20 +1,6 @@
 """`mps-flume tradeoff`: what each cost-saving setting does to the answer.
 
-    mps-flume tradeoff [--quick] --out DIR [--ranks 1 2] [--scenarios hydrostatic dam_break flume]
-                       [--repeat N] [--resume | --overwrite] [--dry-run]
-
-One run per row, each `mpirun -n R mps-flume run ...` in a subprocess, varying one setting at a time
-around a base point (particle spacing, Courant number, the two MPS radii, -ksp_rtol, preconditioner,
-preconditioner reuse, warm start, rank count) plus a few corners, on three scenarios with a reference:
-- hydrostatic: bottom pressure averaged over t >= 0.5 s against rho g h (h the lattice water depth);
-- dam_break: the surge front against Martin & Moyce (1952), mean |dZ|/Z for T <= 3, and its speed;
-- flume (1/30, T = 10 s): bottom impulsive and standing pressures against the sweep's finest run,
-  and the design pressure against Tanimoto p1.
-dt = C l0 / expected speed, the scene's own speed scale (`mps-flume check` prints it).
-The last --ranks value runs every row; the others give the rank-count rows.
-Writes DIR/tradeoff.csv (after every row), DIR/pareto.png and DIR/tradeoff.md; a run that fails is a
-row with its status and message. --resume keeps the rows already measured in DIR/runs; --repeat N
-runs each row N times and keeps the fastest (a shared machine only ever adds time).
+Its usage and method: cli.py's docstring (the command's help).
 """
 # One concept a file: scenarios.py (the grid of settings: the scenarios, their rows, each row's dt and
 # run folder), run.py (running a row, its repeats, the sweep), accuracy.py (the errors against the

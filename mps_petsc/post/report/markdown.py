@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import os
 
-from .figures import FIG04, FIG09, FIG10, FIG11, SNAP, _fig_bottom, _fig_gauges, _fig_profile, _fig_profiles, _fig_snapshot
+from .figures import FIG04, FIG09, _fig_bottom, _fig_gauges
 from .. import plotting
 from .buffered import buffer_md
 from .estimate import FIG as FIG13, estimate_md, fig_estimate, load as load_estimate
 from .. import force as wall_force
 from .common import _dict, _fmt, _kpa, _md_table, _num, _probe_info, _read_run, _slope_label
+from .profiles import FIG10, FIG11, _fig_profile, _fig_profiles
+from .snapshot import SNAP, _fig_snapshot
 
 
 def _report_md(run, figures):

@@ -173,6 +173,7 @@ def run(case, opts, comm):
         progress.update(sim, sim.ksp_its[-1] if sim.ksp_its else 0, final=True)
     its = np.array(sim.ksp_its or [0])
     impulse = sim.collision_impulse()  # collective
+    wall_returns = sim.wall_returns()  # collective
     whole = keeper.whole_run(wall, phases)  # after restarts the summary covers the whole run
     summary = {
         "case": case["case"]["name"], "status": "failed" if failure else "interrupted" if stopped else "ok",
@@ -198,6 +199,8 @@ def run(case, opts, comm):
         # momentum the collision model took from the water over the whole run (N s per metre of width)
         "collision_wall_impulse_Ns_per_m": impulse["wall"], "collision_fluid_impulse_Ns_per_m": impulse["fluid"],
         "collision_fluid_impulse_abs_Ns_per_m": impulse["fluid_abs"],
+        # fluid particles that got into a wall and were put back on the water's side, over the run
+        "wall_returns": wall_returns,
     }
     if rank == 0:
         probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])

@@ -95,6 +95,8 @@ SCHEMA = {
         # pmin and seed schemes, whose dummies do not push, need 0.8 so water cannot slip between walls)
         "wall_distance": Key(float, schemes.default("collision.wall_distance"), Range("(0, 1]")),
         "restitution": Key(float, 0.2, Range("[0, 1]")),
+        # a fluid particle that got into a wall goes back to the water's side (mps/wall/penetration.py)
+        "wall_return": Key(bool, True),
     },
     "time": {
         "dt":          Key(float, check=POSITIVE),        # s; with adaptive, the largest step

@@ -1,5 +1,5 @@
 """What the outputs take from every rank: the owned particles on rank 0, and the collision model's
-velocity changes summed over ranks (a part of Simulation, simulation/step.py)."""
+velocity changes and the wall returns summed over ranks (a part of Simulation, simulation/step.py)."""
 import numpy as np
 
 from ..parallel.comm import allreduce_sum
@@ -9,6 +9,16 @@ class Gather:
     def collision_sums(self):
         """collision_dv summed over ranks (collective; a checkpoint stores it, rank 0 takes it back)."""
         return allreduce_sum(self.comm, self.collision_dv)
+
+    def wall_return_totals(self):
+        """wall_return_sums over ranks (collective; a checkpoint stores it, rank 0 takes it back)."""
+        return allreduce_sum(self.comm, self.wall_return_sums)
+
+    def wall_returns(self):
+        """Fluid particles put back out of a wall over the run and the momentum per metre the walls took
+        doing so (N s/m; into the far wall: Jx > 0): {"count": N, "impulse_Ns_per_m": [Jx, Jy]} (collective)."""
+        d = self.wall_return_totals()
+        return {"count": int(round(d[0])), "impulse_Ns_per_m": (-self.rho * self.l0**2 * d[1:] + 0.0).tolist()}
 
     def collision_impulse(self):
         """Momentum the collision model took from the water over the run, N s per metre of width (each

@@ -21,7 +21,7 @@ from ..mps.neighbors import NeighborSearch
 from ..mps.scratch import Scratch
 from ..mps.shifting import fickian
 from ..mps.surface import asymmetry as surface_asymmetry
-from ..mps.wall import dummy
+from ..mps.wall import dummy, penetration
 from ..parallel.comm import allreduce_max, world
 from ..parallel.slabs import Slabs, particle_work, slab_edges
 from ..particles import FLUID, KIND_NAMES, Particles
@@ -105,6 +105,9 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         # this rank's collision velocity changes summed over particles and steps: [du, dv] at walls,
         # [du, dv] between fluid particles, and the fluid ones' magnitudes (collision_impulse)
         self.collision_dv = np.zeros(5)
+        # water back out of the walls (mps/wall/penetration.py): the solid cells, and this rank's returns
+        self.solid = penetration.solid_cells(scene)
+        self.wall_return_sums = np.zeros(3)   # this rank's returns: count, sum of du, sum of dv
 
     @contextmanager
     def phase(self, name):
@@ -198,6 +201,9 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
             kernels.correct(P.x, P.y, P.u, P.v, P.kind, gx, gy, n, dt, self.rho)
         if self.case["mps"]["shifting"] > 0:
             self._shift(P, ptr, idx, solved, dt)
+        if col_cfg["wall_return"]:
+            with self.phase("other"):
+                self._return_to_fluid(P, self.t + dt)
         with self.phase("other"):
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
@@ -224,6 +230,16 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
             fickian.shifts(P.x, P.y, P.u, P.v, P.kind, solved, n, ptr, idx, self.re_n, self.n0,
                            self.case["mps"]["shifting"], self.l0, dt, self.shift_surface, out)
             fickian.apply(P.x, P.y, P.u, P.v, n, out)
+
+    def _return_to_fluid(self, P, t):
+        """Fluid particles that got into a wall go back to the water's side (mps/wall/penetration.py)."""
+        out = self.scratch.get("returned", 3 * P.n_owned, np.float64).reshape(3, P.n_owned)
+        wm, sc = self.wavemaker, self.scene
+        top = sc.n_piston * self.l0 if hasattr(sc, "n_piston") else sc.box[3]
+        penetration.return_to_fluid(P.x, P.y, P.u, P.v, P.kind, P.n_owned, *self.solid, self.l0, bool(wm),
+                                    float(wm.displacement(t)) if wm else 0.0, float(wm.velocity(t)) if wm else 0.0,
+                                    top, out)
+        self.wall_return_sums += out.sum(axis=1)
 
     def _viscous(self, P, ptr, idx):
         kernels.viscous_acceleration(P.x, P.y, P.u, P.v, P.kind, P.n_owned, ptr, idx, self.re_l,

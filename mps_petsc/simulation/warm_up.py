@@ -13,7 +13,7 @@ from ..mps.neighbors import neighbor_list
 from ..mps.shifting import fickian
 from ..mps.source import density as density_source, hs, mixed
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
-from ..mps.wall import dummy, support
+from ..mps.wall import dummy, penetration, support
 from ..solver.ppe import INT_TYPE, assemble
 
 
@@ -30,6 +30,10 @@ def warm_up():
     kernels.viscous_acceleration(x, y, u, v, kind, n, ptr, idx, 0.25, 1.0, 1e-6, ax, ay)
     kernels.explicit_step(x, y, u, v, kind, n, ax, ay, 0.0, -9.81, 1e-3)
     collision(x, y, u, v, kind, n, ptr, idx, 0.05, 0.08, 0.2, 1e-3, np.zeros((4, n)))
+    solid = np.zeros((4, 4), np.int8)
+    solid[0] = 1
+    penetration.return_to_fluid(x.copy(), y.copy(), u.copy(), v.copy(), kind, n, solid, -1, -1, 0.1, True, 0.0, 0.0,
+                                1.0, np.zeros((3, n)))
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)

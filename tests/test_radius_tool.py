@@ -1,6 +1,7 @@
 """tools/radius: the PPE's non-zeros per row that its table quotes for a Laplacian radius are the
 assembled matrix's (the fullest row of the unperturbed lattice). Lattice points at exactly re
-(4 of them at re = 4 l0) have w = 0 only up to the positions' rounding, so a row may hold them too."""
+(4 of them at re = 4 l0) have w = 0 only up to the positions' rounding, so a row may hold them too:
+at most lattice_count(re) + 1 entries."""
 import os
 
 import numpy as np
@@ -10,7 +11,14 @@ from conftest import CASES
 from mps_petsc.case.load import load_case
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.simulation.step import Simulation
+from mps_petsc.mps.weights import lattice_count
 from mps_petsc.tools.radius import nonzeros
+
+
+def test_nonzeros_are_the_neighbours_with_weight():
+    """13 / 29 / 45 at re = 2.1 / 3.1 / 4 l0; at 4 l0 the four lattice points at r = 4 l0 do not count."""
+    assert [nonzeros(re) for re in (2.1, 3.1, 4.0)] == [13, 29, 45]
+    assert lattice_count(4.0) + 1 == 49
 
 
 @pytest.mark.parametrize("re", [2.1, 3.1, 4.0])
@@ -25,5 +33,4 @@ def test_nonzeros_per_row_match_the_matrix(re):
     A, _, _ = sim.pressure_system(P, ptr, idx, solved)
     indptr = A.getValuesCSR()[0]
     A.destroy()
-    on_circle = 4 if re == 4.0 else 0
-    assert nonzeros(re) <= np.diff(indptr).max() <= nonzeros(re) + on_circle
+    assert nonzeros(re) <= np.diff(indptr).max() <= lattice_count(re) + 1

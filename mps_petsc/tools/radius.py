@@ -18,19 +18,18 @@ import os
 import numpy as np
 
 from .. import data
+from ..mps.weights import lattice_count
 from ..output.probes import read_probes
-from ..post.validation import front_errors, load_martin_moyce
+from ..post.validation import front_errors, hydrostatic_error, load_martin_moyce, wall_force_error
+from ..scene.build import make_scene
+from .tradeoff.accuracy import HYDRO_AFTER, MM_SPEED
 from . import noise, zhou
-
-RHO_G = 1000.0 * 9.81
 
 
 def nonzeros(re_over_l0):
     """PPE non-zeros per interior row on the square lattice: the diagonal and the neighbours with
-    w > 0 (r < re)."""
-    m = int(math.ceil(re_over_l0))
-    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1))
-    return int(np.sum(np.hypot(i, j) < re_over_l0 * (1 - 1e-12)))
+    w > 0, i.e. r < re (lattice_count's neighbours within re less those at r = re, where w = 0)."""
+    return lattice_count(re_over_l0 * (1 - 1e-9)) + 1
 
 
 def _summary(run):
@@ -39,21 +38,23 @@ def _summary(run):
 
 
 def hydrostatic(run):
-    d = read_probes(os.path.join(run, "probes.h5"))
+    path = os.path.join(run, "probes.h5")
+    d = read_probes(path)
     case = d["attrs"]["case"]
-    h = case["scene"]["depth"]
-    p = d["pressure"]["bottom"][d["time"] >= 0.5]
-    force = d["force"]["Fx"][d["time"] >= 0.5]
+    h = make_scene(case).fluid_height   # the lattice's water depth
+    rho_g_h = case["physics"]["rho"] * case["physics"]["g"] * h
+    p = d["pressure"]["bottom"][d["time"] >= HYDRO_AFTER]
     snaps, rho, l0 = noise.snapshots(run)
     rms = noise.noise(snaps[-1][1], 0.1, rho, l0)[0]
-    return {"bottom": p.mean() / (RHO_G * h) - 1, "scatter": np.std(np.diff(p)) / math.sqrt(2) / p.mean(),
-            "force": force.mean() / (RHO_G * h * h / 2) - 1, "rms_mm_s": 1e3 * rms}
+    return {"bottom": hydrostatic_error(path, "bottom", rho_g_h, HYDRO_AFTER),
+            "scatter": np.std(np.diff(p)) / math.sqrt(2) / p.mean(),
+            "force": wall_force_error(path, rho_g_h * h / 2, HYDRO_AFTER), "rms_mm_s": 1e3 * rms}
 
 
 def dam_break(run):
     a = read_probes(os.path.join(run, "probes.h5"))["attrs"]["case"]["scene"]["column_width"]
     speed, err = front_errors(os.path.join(run, "probes.h5"), a, load_martin_moyce(data.path("martin_moyce_1952.csv")))
-    return {"speed": speed / 1.35 - 1, "position": err}
+    return {"speed": speed / MM_SPEED - 1, "position": err}
 
 
 def zhou_figures(run):

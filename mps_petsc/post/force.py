@@ -149,4 +149,9 @@ def force_md(run):
     if isinstance(j, list) and len(j) == 2:
         L += [f"Collision model at walls over the run: impulse ({j[0]:.4g}, {j[1]:.4g}) N s/m taken from the "
               "water (x, y), a load no pressure probe or wall force sees.", ""]
+    r = s.get("wall_returns")
+    if isinstance(r, dict) and r.get("count"):
+        jr = r["impulse_Ns_per_m"]
+        L += [f"Water put back out of the walls over the run: {r['count']} particles, impulse ({jr[0]:.4g}, "
+              f"{jr[1]:.4g}) N s/m taken from the water (x, y), likewise unseen by the probes.", ""]
     return L

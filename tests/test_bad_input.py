@@ -1,7 +1,6 @@
 """Every class of bad input: one line `error: <file>: <key or flag>: why`, exit 2, no traceback and
 nothing written (no output folder). `check` runs in-process; `run` (PETSc start-up, MPI) as a user
 would, in subprocesses. The memory estimate is checked against the built scene."""
-import math
 import os
 
 import numpy as np

@@ -60,18 +60,23 @@ def test_particle_moving_out_of_a_wall_keeps_its_velocity():
 
 
 def test_particle_behind_the_moving_piston_goes_in_front_of_it():
+    """The water is at its start positions and the piston at t = 2.5 s, X(t) > 0.5 m out: every fluid
+    particle more than 0.25 l0 behind the face goes 0.1 l0 in front of it at the piston's speed; the
+    rest, just ahead of the face included, stays as it was."""
     sim = _sim("flume_s30_T10.toml", "particles.l0=0.2")
     t = 2.5   # the piston halfway out, at its fastest
     X, up = sim.wavemaker.displacement(t), sim.wavemaker.velocity(t)
     assert X > 0.5 and up > 0.5
-    i, _, _ = _put(sim, X - 0.3 * sim.l0, 0.5, 0.1, 0.0)
-    sim._return_to_fluid(sim.parts, t)
-    assert sim.parts.x[i] == pytest.approx(X + 0.1 * sim.l0, abs=1e-12)
-    assert sim.parts.u[i] == pytest.approx(up)
-    # ahead of the piston's face, over the rest position's columns: untouched
-    j, _, _ = _put(sim, 0.5 * X, 0.5, 0.1, 0.0)
-    sim._return_to_fluid(sim.parts, 0.0)   # at t = 0 the face is at x = 0
-    assert (sim.parts.x[j], sim.parts.u[j]) == (0.5 * X, 0.1)
+    i, before, rest = _put(sim, X + 0.3 * sim.l0, 0.5, 0.1, 0.0)
+    P, n = sim.parts, sim.parts.n_owned
+    behind = (P.kind[:n] == FLUID) & (P.x[:n] < X - 0.25 * sim.l0)
+    assert behind.sum() > 10
+    sim._return_to_fluid(P, t)
+    assert np.allclose(P.x[:n][behind], X + 0.1 * sim.l0, atol=1e-12) and np.allclose(P.u[:n][behind], up)
+    assert sim.wall_returns()["count"] == behind.sum()
+    assert (P.x[i], P.u[i]) == (X + 0.3 * sim.l0, 0.1)
+    stay = rest & ~behind
+    assert np.array_equal(P.x[:n][stay], before["x"][stay[rest]])
 
 
 def test_contact_at_the_face_is_left_to_the_guard():

@@ -124,6 +124,7 @@ class TankScene(LatticeScene):
         self.width, self.fluid_width, self.fluid_height = self.nx * l0, self.nfx * l0, self.nfy * l0
         self.box = (0.0, self.width, 0.0, self.nwall * l0)
         self.piston = case["wavemaker"]["kind"] != "none"
+        self.piston_top = self.nwall * l0   # a piston is the whole left wall
         self.expected_speed = math.sqrt(2.0 * case["physics"]["g"] * self.fluid_height)
         if s["kind"] == "tank":  # still water: the start-up transient, a fall of about one l0
             self.expected_speed = math.sqrt(case["physics"]["g"] * l0)
@@ -171,6 +172,7 @@ class FlumeScene(LatticeScene):
         self.row_range = (-L, math.ceil(top / l0 - 1e-9))
         self.box = (0.0, self.length, 0.0, top)
         self.n_piston = math.ceil(s["piston_height"] / l0 - 1e-9)
+        self.piston_top = self.n_piston * l0
         self.n_wall_top = math.ceil((self.wall_foot + s["wall_height"]) / l0 - 1e-9)
         self.piston = case["wavemaker"]["kind"] != "none"
         self.expected_speed = math.sqrt(case["physics"]["g"] * self.depth)  # long-wave celerity

@@ -234,11 +234,10 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
     def _return_to_fluid(self, P, t):
         """Fluid particles that got into a wall go back to the water's side (mps/wall/penetration.py)."""
         out = self.scratch.get("returned", 3 * P.n_owned, np.float64).reshape(3, P.n_owned)
-        wm, sc = self.wavemaker, self.scene
-        top = sc.n_piston * self.l0 if hasattr(sc, "n_piston") else sc.box[3]
+        wm = self.wavemaker
         penetration.return_to_fluid(P.x, P.y, P.u, P.v, P.kind, P.n_owned, *self.solid, self.l0, bool(wm),
                                     float(wm.displacement(t)) if wm else 0.0, float(wm.velocity(t)) if wm else 0.0,
-                                    top, out)
+                                    self.scene.piston_top, out)
         self.wall_return_sums += out.sum(axis=1)
 
     def _viscous(self, P, ptr, idx):

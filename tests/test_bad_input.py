@@ -246,6 +246,10 @@ def built_counts(case):
     (DAM, ["particles.l0=0.00365"]), (TANK, ["particles.l0=0.0125", "particles.wall_layers=3"]),
     (FLUME, ["particles.l0=0.05"]), (os.path.join(CASES, "flume_s50_T10.toml"), ["particles.l0=0.1"]),
     (FLUME, ["particles.l0=0.1", "scene.flat_length=0", "scene.slope=5", "wavemaker.kind=none", "mps.re_laplacian=2.1"]),
+    (FLUME, ["particles.l0=0.1", "scene.basin_length=2.0"]),
+    (FLUME, ["particles.l0=0.05", "scene.basin_length=0.6", "particles.wall_layers=3", "scene.wall_height=1.2"]),
+    (FLUME, ["particles.l0=0.1", "scene.basin_length=1.0", "scene.flat_length=40", "mps.re_density=2.1",
+             "mps.re_laplacian=2.1"]),
 ])
 def test_particle_estimate_matches_the_built_scene(path, sets):
     case = load_case(path, sets)

@@ -18,6 +18,7 @@ from ..output.probes import ProbeWriter
 from ..output.snapshots import SnapshotWriter
 from ..post.analysis import analyze
 from ..post.force import analyze_force
+from ..post.overtopping import analyze_overtopping
 from ..simulation.errors import RunError
 from ..simulation.step import Simulation
 from ..simulation.warm_up import warm_up
@@ -99,7 +100,8 @@ def run(case, opts, comm):
     if rank == 0:
         probes_w = ProbeWriter(os.path.join(out, "probes.h5"), sim.probes.pressure_names,
                                sim.probes.gauge_names, sim.probes.front, meta, resume_at=resume_at,
-                               force=sim.probes.wall_force is not None)
+                               force=sim.probes.wall_force is not None,
+                               overtopping=sim.probes.basin_start is not None)
         snaps = SnapshotWriter(os.path.join(out, "particles.h5"), os.path.join(out, "particles.xdmf"),
                                {"case": case, "l0": sim.l0}, resume_at=resume_at)
     interval = case["output"]["interval"]
@@ -218,6 +220,9 @@ def run(case, opts, comm):
         if sim.probes.wall_force is not None:
             summary["wall_force"] = analyze_force(os.path.join(out, "probes.h5"), case, *sim.scene.far_wall(),
                                                   summary.get("impact_time"))
+        if sim.probes.basin_start is not None:
+            summary["overtopping"] = analyze_overtopping(os.path.join(out, "probes.h5"), sim.l0,
+                                                         sim.scene.basin_end - sim.scene.basin_start)
         write_json_atomic(os.path.join(out, "summary.json"), summary)
         if failure:
             print(f"error: {failure} (outputs up to this step are in {out})", file=sys.stderr)

@@ -58,6 +58,7 @@ def counts(case):
     half a fluid particle per wet beach column (5 in 255 on a 1/5 beach at l0 = 0.1 m)."""
     s, l0, w = case["scene"], case["particles"]["l0"], case["particles"]["wall_layers"]
     L = layers(case)
+    nb = 0   # columns of the basin behind a flume's wall
     if s["kind"] in ("tank", "dam_break"):
         width, fw, fh = ((s["width"], s["width"], s["depth"]) if s["kind"] == "tank"
                          else (s["tank_width"], s["column_width"], s["column_height"]))
@@ -78,11 +79,18 @@ def counts(case):
         area = s["depth"] * beach - beach * beach / (2 * s["slope"])
         fluid = min(_ceil(s["flat_length"] / l0 - 0.5), nx) * _ceil(s["depth"] / l0 - 0.5) + area / l0 / l0
 
+        nb = _round(s.get("basin_length", 0.0) / l0)
+        first = _ceil(foot / l0 - 0.5)   # the basin's lowest row of water
+
         def solid(d):
-            return d * (nx + n_piston + n_top + 2 * d)
+            # the basin: its band d deep round the basin's water, less what the flume's band already has
+            # in the L columns of wall between (only where the two bands overlap: 2 d > L)
+            depth = n_top - first
+            basin = (nb + 2 * d) * (depth + d) - nb * depth - max(2 * d - L, 0) * (depth + d) if nb else 0
+            return d * (nx + n_piston + n_top + 2 * d) + basin
     wall = solid(w)
     dummy = solid(L) - wall
-    columns = nx + 2 * L
+    columns = nx + 2 * L + (nb + L if nb else 0)
     out = {"columns": columns, "rows": rows, "lattice": columns * rows, "fluid": fluid, "wall": wall,
            "dummy": dummy, "particles": fluid + wall + dummy}
     return {k: math.inf if math.isnan(v) else v for k, v in out.items()}   # inf - inf: still too many

@@ -5,6 +5,8 @@ from ..scene.wavemaker import solitary_stroke
 from .errors import fail
 from .schema import DOMAIN_WIDTH, MAX_STEPS, MIN_PARTICLES_ACROSS, WATER, domain_box, wall_foot
 
+MIN_BASIN = 4   # l0: the shortest basin behind a flume's wall
+
 
 # (scene kind, key, comparison, other key): the water must fit in its tank
 FITS = [
@@ -38,6 +40,15 @@ def _flume_wall_above_water(case):
     if scene["kind"] == "flume" and wall_foot(scene) + scene["wall_height"] <= scene["depth"]:
         fail("scene.wall_height", f"the wall's top ({wall_foot(scene):.4g} m foot + {scene['wall_height']!r} m) "
                                    f"must be above the still water (scene.depth {scene['depth']!r} m)")
+
+
+def _basin_holds_water(case):
+    """A basin narrower than a few particles is no basin: its water would sit among its walls."""
+    scene, l0 = case["scene"], case["particles"]["l0"]
+    b = scene.get("basin_length", 0.0)
+    if scene["kind"] == "flume" and 0 < b < MIN_BASIN * l0 - 1e-9:
+        fail("scene.basin_length", f"must be 0 (no basin) or at least {MIN_BASIN} l0 "
+                                    f"({MIN_BASIN * l0:.4g} m at particles.l0 = {l0!r}), got {b!r}")
 
 
 def _end_after_dt(case):
@@ -117,5 +128,5 @@ def _surface_rule_fits(case):
                                        "not both")
 
 
-CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _enough_particles, _end_after_dt,
+CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _basin_holds_water, _enough_particles, _end_after_dt,
                 _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits, _surface_rule_fits)

@@ -45,6 +45,9 @@ SCHEMA = {
             "wall_height":   Key(float, 3.0, POSITIVE),           # m above the wall foot
             "piston_height": Key(float, 2.5, POSITIVE),           # m above the flat bed
             "probe_spacing": Key(float, 0.0, Range(">= 0")),      # m between wall probes; 0: 2 l0
+            # m: a basin behind the wall catches the water that overtops it (0: none, overtopping water
+            # leaves the domain and stops the run); its floor is at the wall foot, its back wall as high as the wall
+            "basin_length":  Key(float, 0.0, Range(">= 0")),
         },
     }),
     "particles": {

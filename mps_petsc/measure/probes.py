@@ -6,7 +6,9 @@
   through particles no more than 1.5 l0 apart, so a detached droplet or splash above a gap does not
   count as the surface; reported as elevation above the still-water level;
 - front (dam break): the largest x of a fluid particle plus l0/2, from the back wall at x = 0;
-- wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py).
+- wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py);
+- overtopping (a flume with a basin behind its wall): the water in the basin, fluid particles past
+  the basin's inner face times l0^2, in m^3 per metre of wall.
 """
 import numpy as np
 from numba import njit
@@ -96,6 +98,7 @@ class Probes:
         self.still_water = scene.still_water
         self.front = bool(pr["front"])
         self.wall_force = WallForce(scene, comm) if pr.get("wall_force") else None
+        self.basin_start = scene.basin_start   # None: no basin, nothing to count
         # wall sensors: a face of the given diameter on the wall the point lies on
         self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
         x0, x1 = scene.box[0], scene.box[1]
@@ -103,8 +106,8 @@ class Probes:
         self.vertical = np.array([min(abs(q["x"] - x0), abs(q["x"] - x1)) < 0.5 * self.l0 for q in pr["pressure"]])
 
     def sample(self, parts):
-        """(pressure, eta, front, force) on rank 0 (front and force None when not asked for), None
-        elsewhere. Collective."""
+        """(pressure, eta, front, force, overtopping) on rank 0 (front, force and overtopping None when
+        the case has none), None elsewhere. Collective."""
         n = parts.n_owned
         x, y, kind = parts.x[:n], parts.y[:n], parts.kind[:n]
         sums = np.zeros((2, self.px.size))
@@ -126,6 +129,11 @@ class Probes:
             front = float(glob[0]) if glob is not None else None
 
         force = self.wall_force.sample(parts) if self.wall_force else None
+        basin = None
+        if self.basin_start is not None:
+            local = np.array([np.count_nonzero((kind == FLUID) & (x > self.basin_start))], float)
+            total_b = reduce_sum_to_root(self.comm, local)
+            basin = float(total_b[0]) * self.l0 * self.l0 if total_b is not None else None
         if self.comm.Get_rank() != 0:
             return None
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -134,4 +142,4 @@ class Probes:
         for k in range(self.gx.size):
             ys = np.concatenate([ys[start[k]:start[k + 1]] for start, ys in strips])
             eta[k] = surface_level(ys, self.bed[k], self.l0) - self.still_water
-        return pressure, eta, front, force
+        return pressure, eta, front, force, basin

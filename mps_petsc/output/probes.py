@@ -1,5 +1,5 @@
-"""probes.h5: ProbeWriter (the time series of the pressure probes, gauges, front and wall force) and
-read_probes."""
+"""probes.h5: ProbeWriter (the time series of the pressure probes, gauges, front, wall force and
+overtopping) and read_probes."""
 
 from __future__ import annotations
 
@@ -19,7 +19,8 @@ FORCE_UNITS = {"Fx": "N/m", "moment": "N m/m"}
 
 class ProbeWriter(_Closing):
     """DIR/probes.h5: /time, /pressure/<name> (Pa), /eta/<name> (m), optional /front (m), optional
-    /force/Fx (N/m) and /force/moment (N m/m) (the far wall's, measure/wall_force.py), resizable, chunked.
+    /force/Fx (N/m) and /force/moment (N m/m) (the far wall's, measure/wall_force.py), optional
+    /overtopping (m^3/m: the water in the basin behind the wall), resizable, chunked.
 
     Samples are buffered in fixed-size arrays and appended to the datasets every `buffer`
     samples, so memory stays bounded whatever the run length.
@@ -29,7 +30,8 @@ class ProbeWriter(_Closing):
     """
 
     def __init__(self, path, pressure_names, gauge_names, front: bool, attrs: dict,
-                 buffer: int = 200, resume_at: float | None = None, force: bool = False):
+                 buffer: int = 200, resume_at: float | None = None, force: bool = False,
+                 overtopping: bool = False):
         self.pressure_names = [str(n) for n in pressure_names]
         self.gauge_names = [str(n) for n in gauge_names]
         for names, what in ((self.pressure_names, "pressure probe"), (self.gauge_names, "gauge")):
@@ -41,6 +43,7 @@ class ProbeWriter(_Closing):
             raise ValueError("buffer must be >= 1")
         self.front = bool(front)
         self.force = bool(force)
+        self.overtopping = bool(overtopping)
         self._cap = int(buffer)
         self._k = 0          # samples in the buffer
         self._written = 0    # samples in the datasets
@@ -48,6 +51,7 @@ class ProbeWriter(_Closing):
         self._p = np.empty((self._cap, len(self.pressure_names)))
         self._e = np.empty((self._cap, len(self.gauge_names)))
         self._fr = np.empty(self._cap)
+        self._ov = np.empty(self._cap)
         self._fo = np.empty((self._cap, len(FORCE_NAMES)))
 
         if resume_at is not None:
@@ -67,6 +71,7 @@ class ProbeWriter(_Closing):
             self._dp = [mk(gp, n) for n in self.pressure_names]
             self._de = [mk(ge, n) for n in self.gauge_names]
             self._dfr = mk(self._f, "front") if self.front else None
+            self._dov = mk(self._f, "overtopping") if self.overtopping else None
             self._dfo = []
             if self.force:
                 gf = self._f.create_group("force", track_order=True)
@@ -78,6 +83,8 @@ class ProbeWriter(_Closing):
             ge.attrs["units"] = "m"
             if self._dfr is not None:
                 self._dfr.attrs["units"] = "m"
+            if self._dov is not None:
+                self._dov.attrs["units"] = "m3/m"
             self._f.flush()
         except BaseException:
             self._f.close()
@@ -87,12 +94,14 @@ class ProbeWriter(_Closing):
         self._f = h5py.File(path, "r+")
         try:
             f = self._f
-            have = (list(f["pressure"]), list(f["eta"]), "front" in f, "force" in f)
-            if have != (self.pressure_names, self.gauge_names, self.front, self.force):
+            have = (list(f["pressure"]), list(f["eta"]), "front" in f, "force" in f, "overtopping" in f)
+            want = (self.pressure_names, self.gauge_names, self.front, self.force, self.overtopping)
+            if have != want:
                 raise ValueError(f"{path}: holds probes {have[0]}, gauges {have[1]}, front {have[2]}, "
-                                 f"force {have[3]}, not {self.pressure_names}, {self.gauge_names}, "
-                                 f"{self.front}, {self.force}")
+                                 f"force {have[3]}, overtopping {have[4]}, not {want[0]}, {want[1]}, "
+                                 f"{want[2]}, {want[3]}, {want[4]}")
             self._dt, self._dfr = f["time"], f["front"] if self.front else None
+            self._dov = f["overtopping"] if self.overtopping else None
             self._dfo = [f["force"][n] for n in FORCE_NAMES] if self.force else []
             self._dp = [f["pressure"][n] for n in self.pressure_names]
             self._de = [f["eta"][n] for n in self.gauge_names]
@@ -114,8 +123,9 @@ class ProbeWriter(_Closing):
         return self._written + self._k
 
     def append(self, t: float, pressure: np.ndarray, eta: np.ndarray, front: float | None = None,
-               force: np.ndarray | None = None):
-        """One sample; force: [Fx, moment] (required when the file has /force, ignored otherwise)."""
+               force: np.ndarray | None = None, overtopping: float | None = None):
+        """One sample; force: [Fx, moment] (required when the file has /force, ignored otherwise);
+        overtopping: m^3/m (required when the file has /overtopping, ignored otherwise)."""
         if self._f is None:
             raise RuntimeError("ProbeWriter is closed")
         p = np.asarray(pressure, dtype=float).reshape(-1)
@@ -127,6 +137,8 @@ class ProbeWriter(_Closing):
             fo = np.asarray([] if force is None else force, dtype=float).reshape(-1)
             if fo.size != len(FORCE_NAMES):
                 raise ValueError(f"expected {len(FORCE_NAMES)} force values {FORCE_NAMES}, got {fo.size}")
+        if self.overtopping and overtopping is None:
+            raise ValueError("expected the overtopping volume (the file has /overtopping)")
         k = self._k
         self._t[k] = t
         self._p[k] = p
@@ -134,6 +146,8 @@ class ProbeWriter(_Closing):
         self._fr[k] = np.nan if front is None else front  # NaN = no front found
         if self.force:
             self._fo[k] = fo
+        if self.overtopping:
+            self._ov[k] = overtopping
         self._k = k + 1
         if self._k == self._cap:
             self._write_buffer()
@@ -148,6 +162,8 @@ class ProbeWriter(_Closing):
         pairs += [(d, self._e[:k, j]) for j, d in enumerate(self._de)]
         if self._dfr is not None:
             pairs.append((self._dfr, self._fr[:k]))
+        if self._dov is not None:
+            pairs.append((self._dov, self._ov[:k]))
         pairs += [(d, self._fo[:k, j]) for j, d in enumerate(self._dfo)]
         for d, vals in pairs:
             d.resize((b,))
@@ -181,13 +197,14 @@ def probe_series(f):
     """Every series dataset of an open probes.h5 (time first), and their common length: a writer killed
     between two dataset resizes can leave unequal lengths, and only the common part holds."""
     every = [f["time"], *f["pressure"].values(), *f["eta"].values()] + ([f["front"]] if "front" in f else [])
+    every += [f["overtopping"]] if "overtopping" in f else []
     every += list(f["force"].values()) if "force" in f else []
     return every, min(d.shape[0] for d in every)
 
 
 def read_probes(path) -> dict:
     """{"time", "pressure": {name: arr}, "eta": {name: arr}, "front": arr or None,
-    "force": {"Fx": arr, "moment": arr} or None, "attrs": dict}."""
+    "force": {"Fx": arr, "moment": arr} or None, "overtopping": arr or None, "attrs": dict}."""
     with h5py.File(path, "r") as f:
         n = probe_series(f)[1]
         return {
@@ -196,5 +213,6 @@ def read_probes(path) -> dict:
             "eta": {k: d[:n] for k, d in f["eta"].items()},
             "front": f["front"][:n] if "front" in f else None,
             "force": {k: d[:n] for k, d in f["force"].items()} if "force" in f else None,
+            "overtopping": f["overtopping"][:n] if "overtopping" in f else None,
             "attrs": get_attrs(f),
         }

@@ -101,6 +101,13 @@ class LatticeScene:
         """Probes the scene itself defines (pressure list, gauge list), beside the case's own."""
         return [], []
 
+    @property
+    def extent(self):
+        """(xmin, xmax, ymin, ymax) of every region water may occupy: the box, and a basin if any."""
+        return self.box
+
+    basin_start = None   # x of the basin's inner face behind the wall (FlumeScene with a basin)
+
 
 class TankScene(LatticeScene):
     """Tank [0, width] x [0, wall_height] (inner faces), walls left, right and below, open top;
@@ -178,6 +185,13 @@ class FlumeScene(LatticeScene):
         self.expected_speed = math.sqrt(case["physics"]["g"] * self.depth)  # long-wave celerity
         self.spacing = s["probe_spacing"] or 2 * l0
         self.wall_height = s["wall_height"]
+        # the basin behind the wall: `layers` columns of wall between (so no water on either side sees
+        # the other), then the basin's columns, then its back wall
+        self.n_basin = round(s["basin_length"] / l0)
+        if self.n_basin:
+            self.col_range = (-L, self.nx + 2 * L + self.n_basin)
+            self.basin_start = (self.nx + L) * l0
+            self.basin_end = self.basin_start + self.n_basin * l0
 
     def bed_height(self, x):
         x = np.asarray(x, float)
@@ -188,10 +202,18 @@ class FlumeScene(LatticeScene):
         piston), the piston above the bed at x < 0 up to its height, the wall at x >= length."""
         x, y = (ix + 0.5) * self.l0, (iy + 0.5) * self.l0
         bed = self.bed_height(x)
-        interior = (ix >= 0) & (ix < self.nx) & (y >= bed)
+        flume = (ix >= 0) & (ix < self.nx) & (y >= bed)
+        interior = flume
+        if self.n_basin:
+            first = self.nx + self.layers
+            interior = flume | ((ix >= first) & (ix < first + self.n_basin) & (y >= self.wall_foot))
         solid = ~interior & np.where(ix < 0, (iy < 0) | (iy < self.n_piston), iy < self.n_wall_top)
-        fluid = interior & (y < self.depth)
+        fluid = flume & (y < self.depth)
         return solid, interior, fluid
+
+    @property
+    def extent(self):
+        return (0.0, self.basin_end, 0.0, self.box[3]) if self.n_basin else self.box
 
     def default_probes(self):
         """`bottom` at the wall foot and a line up the wall every `probe_spacing`; the four gauges."""
@@ -210,9 +232,10 @@ class FlumeScene(LatticeScene):
     def describe(self):
         bed = (f"flat {self.flat:g} m then 1/{self.slope:g} to the wall foot at {self.wall_foot:.4g} m"
                if self.wall_foot > 0 else "the bed flat to the wall")
+        basin = f", a {self.n_basin * self.l0:g} m basin behind the wall" if self.n_basin else ""
         return (f"flume {self.length:g} m, depth {self.depth:g} m, {bed} "
                 f"({'dry' if self.wall_foot >= self.depth else 'wet'} "
-                f"wall, {max(self.depth - self.wall_foot, 0):.3g} m of still water at it)")
+                f"wall, {max(self.depth - self.wall_foot, 0):.3g} m of still water at it){basin}")
 
 
 def make_scene(case):

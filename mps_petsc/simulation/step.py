@@ -89,9 +89,9 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         self.viscous_current = False  # ax, ay hold the viscous acceleration of the current positions
         self.kind_counts = {KIND_NAMES[k]: int(self.slabs.sum(int(np.sum(self.parts.kind == k))))
                             for k in KIND_NAMES}
-        x0, x1, y0, _ = scene.box
+        x0, x1, y0, y1 = scene.extent
         pad = (scene.layers + 1) * l0
-        self.limits = (x0 - pad, x1 + pad, y0 - pad, y0 + 20 * (scene.box[3] - y0) + pad)
+        self.limits = (x0 - pad, x1 + pad, y0 - pad, y0 + 20 * (y1 - y0) + pad)
         self.search = NeighborSearch(self.re_max, (self.limits[0], self.limits[2]))
         self.scratch = Scratch()  # the PPE's arrays, reused once each step's matrix is destroyed
         self.total_work = self.slabs.sum(float(particle_work(self.parts.kind).sum()))

@@ -8,6 +8,7 @@ from .. import plotting
 from .buffered import buffer_md
 from .estimate import FIG as FIG13, estimate_md, fig_estimate, load as load_estimate
 from .. import force as wall_force
+from ..overtopping import overtopping_md
 from .common import _dict, _fmt, _kpa, _md_table, _num, _probe_info, _read_run, _slope_label
 from .profiles import FIG10, FIG11, _fig_profile, _fig_profiles
 from .snapshot import SNAP, _fig_snapshot
@@ -91,6 +92,7 @@ def _report_md(run, figures):
                 wall_force.FIG: "Force and overturning moment per metre on the far wall: raw, stage-1, stage-2",
                 FIG13: "The gauge nearest the wall: MPS and the shallow-water estimate"}
     L += wall_force.force_md(run)
+    L += overtopping_md(run)
     L += buffer_md(run)
     L += estimate_md(run)
     if figures:

@@ -43,11 +43,13 @@ def test_tanimoto_hand_values_sea_water():
     assert F.tanimoto_profile(0.3, 0.0).tolist() == 0.0                       # no wave, no excess
 
 
-def test_tanimoto_force_is_profile_integral():
-    a, h = 0.1, 1.0
+@pytest.mark.parametrize("a, h", [(0.1, 1.0), (0.3, 0.0), (0.05, 2.5)])
+def test_tanimoto_force_and_moment_are_profile_integrals(a, h):
     z = np.linspace(-h, F.tanimoto_runup(a), 40001)
     p = F.tanimoto_profile(z, a)
     assert np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(z)) == pytest.approx(F.tanimoto_force(a, h), rel=1e-6)
+    m = p * (z + h)
+    assert np.sum(0.5 * (m[1:] + m[:-1]) * np.diff(z)) == pytest.approx(F.tanimoto_moment(a, h), rel=1e-6)
 
 
 # --- Asakura et al. (2000); reference notes: h = 0.3 m ---
@@ -62,6 +64,8 @@ def test_asakura_hand_values():
     z = np.linspace(0, 3 * h, 40001)
     q = F.asakura_profile(z, h)
     assert np.sum(0.5 * (q[1:] + q[:-1]) * np.diff(z)) == pytest.approx(F.asakura_force(h), rel=1e-6)
+    m = q * z
+    assert np.sum(0.5 * (m[1:] + m[:-1]) * np.diff(z)) == pytest.approx(F.asakura_moment(h), rel=1e-6)
 
 
 # --- piston wave maker; reference notes: h = 1 m, S = 4 m ---

@@ -191,6 +191,32 @@ def test_force_record_stabilized_and_reported(tmp_path):
         assert transmitted == pytest.approx(applied, rel=0.03) and applied == pytest.approx(1.0, rel=0.1)
 
 
+def test_the_formulas_loads_stand_beside_the_design_force(tmp_path):
+    """Tanimoto's force and moment (with the still water's hydrostatic load) and Asakura's, for the
+    flume's own a_I and h, and the design record's ratio to each, in the summary and the report."""
+    t = np.arange(0.0, 6.0, 0.002)
+    path = tmp_path / "probes.h5"
+    with ProbeWriter(path, ["p"], [], front=False, attrs={}, force=True) as w:
+        for k in range(t.size):
+            f = 3000.0 if t[k] > 2.0 else 0.0
+            w.append(t[k], [0.0], [], None, [f, 0.5 * f])
+    case = {"stabilization": {"half_width": 0.05, "median_window": 0.1, "impulsive_window": 0.5},
+            "physics": {"rho": 1000.0, "g": 9.81}, "scene": {"depth": 1.2}}
+    s = analyze_force(path, case, 40.0, 1.0, impact=2.0, flume={"incident_amplitude": 0.25, "inundation_depth": 0.4})
+    rg, a, h = 9810.0, 0.25, 0.2                       # 0.2 m of still water at the wall
+    tn, asa = s["formulas"]["tanimoto"], s["formulas"]["asakura"]
+    assert tn["Fx"] == pytest.approx(2.2 * rg * a * (h + 1.5 * a) + rg * h * h / 2, rel=1e-12)
+    assert tn["moment"] == pytest.approx(2.2 * rg * a * (h * h / 2 + 1.5 * a * (a + h)) + rg * h ** 3 / 6, rel=1e-12)
+    assert asa["Fx"] == pytest.approx(4.5 * rg * 0.16) and asa["moment"] == pytest.approx(4.5 * rg * 0.064)
+    assert s["Fx"]["design"] == pytest.approx(3000.0, rel=0.01)
+    assert tn["ratio_Fx"] == pytest.approx(s["Fx"]["design"] / tn["Fx"]) and asa["ratio_moment"] > 0
+    (tmp_path / "summary.json").write_text(json.dumps({"case": "synthetic", "wall_force": s}))
+    write_report(tmp_path, tmp_path / "rep")
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert f"| {tn['Fx'] / 1e3:.3f} | {tn['moment'] / 1e3:.3f} | {tn['ratio_Fx']:.2f} |" in md
+    assert f"| Asakura et al. (2000) | h = 0.4 m (the front gauge's largest depth, its reflection in) | {asa['Fx'] / 1e3:.3f} |" in md
+
+
 # ---------------------------------------------------------------- the still tank
 def test_still_tank_force_and_moment_are_hydrostatic(still):
     """Mean over 1-2 s against rho g h^2 / 2 and rho g h^3 / 6, raw and stabilized. Measured: F/F0 1.001,

@@ -219,7 +219,7 @@ def run(case, opts, comm):
                 summary["probes"].setdefault(name, {}).update(split)
         if sim.probes.wall_force is not None:
             summary["wall_force"] = analyze_force(os.path.join(out, "probes.h5"), case, *sim.scene.far_wall(),
-                                                  summary.get("impact_time"))
+                                                  summary.get("impact_time"), summary.get("flume"))
         if sim.probes.basin_start is not None:
             summary["overtopping"] = analyze_overtopping(os.path.join(out, "probes.h5"), sim.l0,
                                                          sim.scene.basin_end - sim.scene.basin_start)

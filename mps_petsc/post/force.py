@@ -5,12 +5,14 @@ force and the overturning moment as it is applied to each wall pressure probe, t
 After a run (rank 0): /force_stabilized/<Fx|moment>/{mean, band_min, band_max, median} in probes.h5
 beside /force/<Fx|moment>; summary.json `wall_force`: per record the raw maximum (and its time), the
 stage-2 maximum and, when the flume found an impact, the impulsive / standing split of the stage-2 record
-with the bottom probe's impact time, as for the pressures.
+with the bottom probe's impact time, as for the pressures; beside them Tanimoto's and Asakura's force and
+moment for the run's own incident amplitude and inundation depth (the flume analysis), and the design
+record's ratio to each.
 """
 import h5py
 import numpy as np
 
-from . import stabilization
+from . import formulas, stabilization
 from ..output.probes import FORCE_NAMES, FORCE_UNITS, read_probes
 
 GROUP = "force_stabilized"
@@ -26,10 +28,29 @@ def _peak(t, a):
     return float(a[k]), float(t[k])
 
 
-def analyze_force(probes_path, case, face, foot, impact=None):
+def formula_loads(flume, still_depth, rho, g):
+    """{"tanimoto": ..., "asakura": ...}: each formula's force (N/m) and moment about the wall foot
+    (N m/m), for the incident amplitude a_I and the inundation depth h the flume analysis measured.
+    Tanimoto's is its excess profile plus the still water's hydrostatic load (still_depth of water at the
+    wall), so that it compares with the MPS wall's whole load; a formula without its input is left out."""
+    out = {}
+    a = (flume or {}).get("incident_amplitude")
+    if a:
+        h = still_depth
+        out["tanimoto"] = {"a_i": a, "still_depth": h,
+                           "Fx": formulas.tanimoto_force(a, h, rho, g) + rho * g * h * h / 2,
+                           "moment": formulas.tanimoto_moment(a, h, rho, g) + rho * g * h ** 3 / 6}
+    h = (flume or {}).get("inundation_depth")
+    if h:
+        out["asakura"] = {"h": h, "Fx": formulas.asakura_force(h, rho, g), "moment": formulas.asakura_moment(h, rho, g)}
+    return out
+
+
+def analyze_force(probes_path, case, face, foot, impact=None, flume=None):
     """Stabilize /force/* into /force_stabilized/* (replacing an earlier segment's) and return the
     summary's `wall_force` object. A record too short or not uniform for the stabilization keeps its
-    raw maximum and says why it has no stage-2 one."""
+    raw maximum and says why it has no stage-2 one. flume: the summary's flume analysis, for the
+    formulas' loads."""
     st = case["stabilization"]
     d = read_probes(probes_path)
     t, rec = d["time"], d["force"]
@@ -60,6 +81,14 @@ def analyze_force(probes_path, case, face, foot, impact=None):
                 entry.update(impulsive=s["impulsive_pa"], impulsive_t=s["impulsive_t"],
                              standing=s["standing_pa"], standing_t=s["standing_t"], design=s["design_pa"])
             out[name] = entry
+    if flume:
+        ph = case["physics"]
+        still = max(case["scene"]["depth"] - foot, 0.0)
+        out["formulas"] = formula_loads(flume, still, ph["rho"], ph["g"])
+        for f in out["formulas"].values():
+            for name in FORCE_NAMES:
+                design = (out.get(name) or {}).get("design")
+                f[f"ratio_{name}"] = design / f[name] if design is not None and f[name] > 0 else None
     return out
 
 
@@ -123,6 +152,10 @@ def _kilo(v, nd=3):
     return "n/a" if v is None else f"{v / 1e3:.{nd}f}"
 
 
+def _ratio(v):
+    return "n/a" if v is None else f"{v:.2f}"
+
+
 def _t(v):
     return "n/a" if v is None else f"{v:.3f}"
 
@@ -145,6 +178,19 @@ def force_md(run):
                      f"{_kilo(e.get('stabilized_max'))} | {_t(e.get('stabilized_t'))} | {_kilo(e.get('impulsive'))} | "
                      f"{_kilo(e.get('standing'))} | {_kilo(e.get('design'))} |")
         L.append("")
+        forms = info.get("formulas") or {}
+        if forms:
+            L += ["| design formula | input | Fx (kN/m) | moment (kN m/m) | design / formula: Fx | moment |",
+                  "|---|---|---|---|---|---|"]
+            for key, label, inp in (("tanimoto", "Tanimoto et al. (1984), with the still water",
+                                     lambda f: f"a_I = {f['a_i']:.3g} m, still depth {f['still_depth']:.3g} m"),
+                                    ("asakura", "Asakura et al. (2000)",
+                                     lambda f: f"h = {f['h']:.3g} m (the front gauge's largest depth, its reflection in)")):
+                f = forms.get(key)
+                if f:
+                    L.append(f"| {label} | {inp(f)} | {_kilo(f['Fx'])} | {_kilo(f['moment'])} | "
+                             f"{_ratio(f.get('ratio_Fx'))} | {_ratio(f.get('ratio_moment'))} |")
+            L.append("")
     j = s.get("collision_wall_impulse_Ns_per_m")
     if isinstance(j, list) and len(j) == 2:
         L += [f"Collision model at walls over the run: impulse ({j[0]:.4g}, {j[1]:.4g}) N s/m taken from the "

@@ -57,6 +57,13 @@ def tanimoto_force(a_i, h, rho=RHO, g=G):
     return 2.2 * rho * g * a_i * (h + 1.5 * a_i)
 
 
+def tanimoto_moment(a_i, h, rho=RHO, g=G):
+    """Overturning moment per metre (N m/m) of the Tanimoto profile about the bed at the wall (z = -h):
+    p1 h^2 / 2 under the still water plus p1 1.5 a_i (a_i + h) from the taper to the run-up."""
+    a_i, h = _nonneg("a_i", a_i), _nonneg("h", h)
+    return 2.2 * rho * g * a_i * (0.5 * h * h + 1.5 * a_i * (a_i + h))
+
+
 def asakura_profile(z, h, rho=RHO, g=G):
     """Asakura et al. (2000) tsunami pressure on a structure on land (Pa): p = rho g (3h - z) for
     0 <= z <= 3h, 0 above; z height above ground, h the inundation depth (without the structure).
@@ -70,6 +77,12 @@ def asakura_force(h, rho=RHO, g=G):
     """Asakura force per metre of wall (N/m): the profile integrated over 0..3h, 4.5 rho g h^2."""
     h = _nonneg("h", h)
     return 4.5 * rho * g * h * h
+
+
+def asakura_moment(h, rho=RHO, g=G):
+    """Overturning moment per metre (N m/m) of the Asakura profile about the ground: 4.5 rho g h^3."""
+    h = _nonneg("h", h)
+    return 4.5 * rho * g * h ** 3
 
 
 def long_wave_celerity(h, a, g=G):

@@ -250,6 +250,8 @@ def built_counts(case):
     (FLUME, ["particles.l0=0.05", "scene.basin_length=0.6", "particles.wall_layers=3", "scene.wall_height=1.2"]),
     (FLUME, ["particles.l0=0.1", "scene.basin_length=1.0", "scene.flat_length=40", "mps.re_density=2.1",
              "mps.re_laplacian=2.1"]),
+    (FLUME, ["particles.l0=0.1", "scene.basin_length=0.8", "particles.wall_layers=3", "mps.re_density=2.0",
+             "mps.re_laplacian=2.0", "scene.flat_length=25"]),   # the two walls' bands overlap: 2 w > L
 ])
 def test_particle_estimate_matches_the_built_scene(path, sets):
     case = load_case(path, sets)

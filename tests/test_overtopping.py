@@ -10,26 +10,28 @@ import pytest
 from conftest import FLUME_CASE, FLUME_SET, mps_flume
 from mps_petsc.case.load import load_case
 from mps_petsc.output.probes import ProbeWriter, read_probes
-from mps_petsc.particles import FLUID
+from mps_petsc.particles import FLUID, WALL
 from mps_petsc.scene.build import make_scene
 
 # at l0 = 0.1 m the wave piles up 0.4-0.6 m at the wall foot: a 0.3 m wall overtops after the impact
 LOW_WALL = ["particles.l0=0.1", "scene.wall_height=0.3", "scene.basin_length=3.0"]
 
 
-def test_the_basin_starts_dry_behind_a_wall_no_kernel_reaches_through():
-    case = load_case(FLUME_CASE, LOW_WALL)
+@pytest.mark.parametrize("sets", [LOW_WALL, LOW_WALL + ["scene.flat_length=25", "scene.wall_height=1.0"]])  # dry, wet wall
+def test_the_basin_starts_dry_behind_a_wall_no_kernel_reaches_through(sets):
+    case = load_case(FLUME_CASE, sets)
     s = make_scene(case)
     P = s.build()
-    fluid = P["kind"] == FLUID
-    assert P["x"][fluid].max() < s.length            # the basin's water is overtopping only
+    x, y, kind = P["x"], P["y"], P["kind"]
+    assert x[kind == FLUID].max() < s.length          # the basin holds overtopped water only, wet wall or dry
     reach = max(case["mps"]["re_density"], case["mps"]["re_laplacian"]) * s.l0
     assert s.basin_start - s.length > reach           # the flume's water never sees the basin's
-    assert s.basin_end - s.basin_start == pytest.approx(3.0)
-    # the basin's floor is at the wall foot: its lowest free lattice row is the first above it
-    x, y = P["x"], P["y"]
-    solid_below = (x > s.basin_start) & (x < s.basin_end) & (y < s.wall_foot)
-    assert solid_below.any() and y[solid_below].max() == pytest.approx(s.wall_foot - 0.5 * s.l0)
+    # the basin's floor is at the wall foot; water running over the crest meets wall rows, not dummies
+    floor = (x > s.basin_start) & (x < s.basin_end) & (y < s.wall_foot)
+    assert floor.any() and y[floor].max() == pytest.approx(s.wall_foot - 0.5 * s.l0)
+    crest = (x > s.length) & (x < s.basin_start)
+    top = crest & (y == y[crest].max())
+    assert np.count_nonzero(top) == s.layers and np.all(kind[top] == WALL)
 
 
 @pytest.fixture(scope="module")
@@ -73,10 +75,11 @@ def test_the_probe_record_cuts_and_refuses_a_mismatch_with_its_overtopping(tmp_p
     w.close()
     d = read_probes(path)
     assert d["overtopping"] == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.5])
-    with pytest.raises(ValueError, match="overtopping"):
+    with pytest.raises(ValueError, match=r"overtopping True, not .*, False$"):
         ProbeWriter(path, ["a"], [], front=False, attrs={}, resume_at=0.0)   # a record without it
-    with pytest.raises(ValueError, match="overtopping"):
-        ProbeWriter(tmp_path / "q.h5", ["a"], [], front=False, attrs={}, overtopping=True).append(0.0, [1.0], [])
+    with ProbeWriter(tmp_path / "q.h5", ["a"], [], front=False, attrs={}, overtopping=True) as w:
+        with pytest.raises(ValueError, match="overtopping volume"):
+            w.append(0.0, [1.0], [])
 
 
 def test_the_report_states_the_overtopping(overtopped, tmp_path):

@@ -81,12 +81,15 @@ def counts(case):
 
         nb = _round(s.get("basin_length", 0.0) / l0)
         first = _ceil(foot / l0 - 0.5)   # the basin's lowest row of water
+        rows = max(rows, n_top + 1 + L) if nb else rows   # a row above the crest (scene/build.py)
 
         def solid(d):
             # the basin: its band d deep round the basin's water, less what the flume's band already has
             # in the L columns of wall between (only where the two bands overlap: 2 d > L)
             depth = n_top - first
             basin = (nb + 2 * d) * (depth + d) - nb * depth - max(2 * d - L, 0) * (depth + d) if nb else 0
+            # and the crest's top d rows in the middle columns, which neither side's band reaches
+            basin += max(L - 2 * d, 0) * d if nb else 0
             return d * (nx + n_piston + n_top + 2 * d) + basin
     wall = solid(w)
     dummy = solid(L) - wall

@@ -190,6 +190,8 @@ class FlumeScene(LatticeScene):
         self.n_basin = round(s["basin_length"] / l0)
         if self.n_basin:
             self.col_range = (-L, self.nx + 2 * L + self.n_basin)
+            # a row above the wall's top, so that the crest's top rows are layered as wall
+            self.row_range = (-L, max(self.row_range[1], self.n_wall_top + 1))
             self.basin_start = (self.nx + L) * l0
             self.basin_end = self.basin_start + self.n_basin * l0
 
@@ -207,6 +209,8 @@ class FlumeScene(LatticeScene):
         if self.n_basin:
             first = self.nx + self.layers
             interior = flume | ((ix >= first) & (ix < first + self.n_basin) & (y >= self.wall_foot))
+            # the water runs over the crest into the basin: its top rows are wall, not dummy
+            interior = interior | ((ix >= self.nx) & (ix < first) & (iy >= self.n_wall_top))
         solid = ~interior & np.where(ix < 0, (iy < 0) | (iy < self.n_piston), iy < self.n_wall_top)
         fluid = flume & (y < self.depth)
         return solid, interior, fluid

@@ -54,9 +54,15 @@ def test_summary_has_the_split_and_the_formulas(flume):
     d = read_probes(flume / "probes.h5")
     # a_I: the offshore crest before the wall's reflection can come back the 30 m, at no more than
     # sqrt(g (h + a)) = sqrt(9.81 * 1.45) = 3.8 m/s: after impact + 8 s, past the run's end at 14 s. So
-    # a_I is the record's maximum (simple-wave theory: 0.441 m, held to 15 % above)
-    a = f["incident_amplitude"]
-    assert a == pytest.approx(float(d["eta"]["offshore"].max()), rel=1e-12)
+    # a_I is the record's maximum above the level the still water settled at there before the wave
+    # (0.5-2.7 s): the lattice's top rows compact, so it lies under the nominal level by less than
+    # half a particle (measured -0.36 l0) (simple-wave theory: 0.441 m, held to 15 % above)
+    a, off = f["incident_amplitude"], f["gauges"]["offshore"]
+    assert -0.5 * f["l0"] < off["settled_eta"] < 0.0
+    t = d["time"]
+    assert off["settled_eta"] == pytest.approx(float(d["eta"]["offshore"][(t >= 0.5) & (t <= 10 / 9.81 ** 0.5 - 0.5)].mean()))
+    assert a == pytest.approx(float(d["eta"]["offshore"].max()) - off["settled_eta"], rel=1e-12)
+    assert f["gauges"]["x10"]["settled_eta"] is None       # over the beach the wave's arrival is not bounded
     # Tanimoto p1 = 2.2 rho g a_I: by hand 2.2 * 1000 * 9.81 * 0.441 = 9518 Pa for the theoretical crest
     assert abs(f["tanimoto"]["p1_pa"] / 9518.0 - 1) < 0.15
     assert f["tanimoto"]["p1_pa"] / a == pytest.approx(21582.0, rel=1e-6)     # 2.2 * 1000 * 9.81 Pa/m
@@ -90,6 +96,10 @@ def test_report_from_the_run(flume, tmp_path):
     md = (tmp_path / "rep" / "report.md").read_text()
     assert "Missing" not in md and "## Wall force" in md and "Collision model at walls" in md
     assert "## Shallow-water cross-check" in md and "| largest depth at the wall (m) |" in md
+    off = json.loads((flume / "summary.json").read_text())["flume"]["gauges"]["offshore"]
+    assert f"| {off['settled_eta']:.4f} | {off['max_eta_settled']:.3f} |" in md          # the gauges' table
+    # the design formulas' loads beside the wall force, for this run's own a_I and h
+    assert "| Tanimoto et al. (1984), with the still water |" in md and "| Asakura et al. (2000) |" in md
 
 
 def test_wall_force_of_the_flume(flume):

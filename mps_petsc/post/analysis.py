@@ -5,8 +5,12 @@ Definitions (Takanashi et al., *Study of tsunami force by the stabilized MPS met
 - impact: the first time the stage-2 bottom pressure rises above its initial level by
   max(rho g l0, 5% of its range) — a dry wall foot (1/30) starts at 0, a wet one (1/50) at its
   still-water pressure;
-- incident amplitude a_I: the largest elevation at `offshore` before the wave reflected at the wall
-  can return to it (impact + distance / sqrt(g (h + a)));
+- settled level of a gauge over the flat bed: its mean elevation from SETTLE_START s to SETTLE_MARGIN s
+  before the piston's wave can reach it (its leading edge travels at sqrt(g h)): where the still
+  water's surface settled, which a lattice start leaves a fraction of l0 below the nominal level. Over
+  the beach the wave's arrival is not bounded so simply, and no settled level is given;
+- incident amplitude a_I: the largest elevation at `offshore` above its settled level, before the wave
+  reflected at the wall can return to it (impact + distance / sqrt(g (h + a)));
 - inundation depth h: the largest water depth at `front` (0.02 m from the wall);
 - Tanimoto compares the excess over the still-water pressure at the wall foot with p1 = 2.2 rho g a_I;
   Asakura compares the bottom design pressure with 3 rho g h.
@@ -17,6 +21,21 @@ import numpy as np
 
 from . import formulas, stabilization
 from ..output.probes import read_probes
+
+
+SETTLE_START, SETTLE_MARGIN, SETTLE_MIN = 0.5, 0.5, 1.0   # s: the settled level's window, and its shortest
+
+
+def settled_level(t, eta, x, flat_length, depth, g):
+    """Mean elevation of a gauge at x (m from the piston at rest) over its settled window; None off the
+    flat bed or for a window shorter than SETTLE_MIN."""
+    if x > flat_length:
+        return None
+    end = x / np.sqrt(g * depth) - SETTLE_MARGIN
+    m = (t >= SETTLE_START) & (t <= end)
+    if not m.any() or min(end, t[-1]) - SETTLE_START < SETTLE_MIN:
+        return None
+    return float(np.mean(eta[m]))
 
 
 def _at(t, series, when):
@@ -79,11 +98,14 @@ def analyze(probes_path, scene, case, pressure_info, gauge_info):
         name = gi["name"]
         eta = d["eta"][name]
         k = int(np.argmax(eta))
+        settled = settled_level(t, eta, gi["x"], scene.flat, scene.depth, g) if w["kind"] != "none" else None
         out["gauges"][name] = {"distance_from_wall": gi.get("distance_from_wall"), "x": gi["x"],
-                               "max_eta": float(eta[k]), "t_max": float(t[k])}
+                               "max_eta": float(eta[k]), "t_max": float(t[k]), "settled_eta": settled,
+                               "max_eta_settled": float(eta[k]) - settled if settled is not None else None}
     if "offshore" in d["eta"]:
+        settled = out["gauges"]["offshore"]["settled_eta"] or 0.0
         out["incident_amplitude"] = formulas.incident_amplitude(
-            t, d["eta"]["offshore"], impact, out["gauges"]["offshore"]["distance_from_wall"], scene.depth, g)
+            t, d["eta"]["offshore"] - settled, impact, out["gauges"]["offshore"]["distance_from_wall"], scene.depth, g)
     if "front" in d["eta"]:
         bed = float(scene.bed_height(out["gauges"]["front"]["x"]))
         out["inundation_depth"] = max(float((d["eta"]["front"] + scene.still_water - bed).max()), 0.0)

@@ -187,7 +187,7 @@ class FlumeScene(LatticeScene):
         self.wall_height = s["wall_height"]
         # the basin behind the wall: `layers` columns of wall between (so no water on either side sees
         # the other), then the basin's columns, then its back wall
-        self.n_basin = round(s["basin_length"] / l0)
+        self.n_basin = round(s.get("basin_length", 0.0) / l0)   # a case stored before the key: none
         if self.n_basin:
             self.col_range = (-L, self.nx + 2 * L + self.n_basin)
             # a row above the wall's top, so that the crest's top rows are layered as wall

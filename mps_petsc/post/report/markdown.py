@@ -75,9 +75,13 @@ def _report_md(run, figures):
     gauges = {k: _dict(v) for k, v in _dict(fl.get("gauges")).items()}
     if gauges:
         L += ["## Wave gauges", ""]
-        L += _md_table(["gauge", "distance from wall (m)", "max η above SWL (m)", "t of max (s)"],
+        L += ["η above the still-water level, and above the level the still water settled at before the "
+              "wave (a wet gauge's mean from 0.5 s to 0.5 s before the wave can reach it; a_I is taken "
+              "above it).", ""]
+        L += _md_table(["gauge", "distance from wall (m)", "max η above SWL (m)", "t of max (s)",
+                        "settled level (m)", "max η above it (m)"],
                        [[n, _fmt(d.get("distance_from_wall"), 2), _fmt(d.get("max_eta"), 3),
-                         _fmt(d.get("t_max"), 3)]
+                         _fmt(d.get("t_max"), 3), _fmt(d.get("settled_eta"), 4), _fmt(d.get("max_eta_settled"), 3)]
                         for n, d in sorted(gauges.items(),
                                            key=lambda kv: -(_num(kv[1].get("distance_from_wall")) or 0))])
         L.append("")

@@ -293,6 +293,29 @@ def test_restart_refusals(DAM, halves, tmp_path, args, message):
     assert folder_state(d) == before  # nothing written
 
 
+def _as_written_before(d, section, key):
+    """Make d's checkpoint look written by a version whose schema had no section.key (its case lacks it)."""
+    with h5py.File(os.path.join(d, "checkpoint.h5"), "r+") as f:
+        case = json.loads(f.attrs["case"])
+        del case[section][key]
+        f.attrs["case"] = json.dumps(case)
+        f.attrs["case_hash"] = "written-before-the-key"
+
+
+def test_a_checkpoint_from_before_a_new_key_continues_when_the_key_is_at_its_default(DAM, ref, halves, tmp_path):
+    """The key's default is the behaviour the checkpoint was computed with: the restart repeats the
+    uninterrupted run bit for bit. Set to another value, the key is what the refusal names."""
+    d = copy(halves[1], tmp_path)
+    _as_written_before(d, "collision", "min_separation")
+    ok(run(DAM, d, "--end-time", END, "--restart"))
+    assert largest_difference(ref[1], d) <= 1e-12 and summary(d)["status"] == "ok"
+    d2 = copy(halves[1], tmp_path, "other")
+    _as_written_before(d2, "collision", "min_separation")
+    r = run(DAM, d2, "--end-time", END, "--restart", "--set", "collision.min_separation=0.3")
+    # the checkpoint was computed with the key's default, which the refusal names
+    assert r.returncode == 2 and "(collision.min_separation = 0.5 there, 0.3 here)" in r.stderr, r.stderr
+
+
 def test_restart_needs_a_checkpoint(DAM, tmp_path):
     r = run(DAM, tmp_path / "empty", "--restart")
     assert r.returncode == 2 and "no checkpoint.h5" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -21,6 +21,8 @@ import h5py
 import numpy as np
 
 from .atomic import fsync_path
+from ..case.keys import REQUIRED, Key, Variant
+from ..case.schema import SCHEMA
 from .probes import probe_series
 from ..particles import FIELDS, Particles
 
@@ -42,6 +44,22 @@ def _comparable(case):
     for section, key in FREE_KEYS:
         c.get(section, {}).pop(key, None)
     return c
+
+
+def _with_new_defaults(stored, case):
+    """The stored case with each key it lacks and the current schema has given its default: a key added
+    to the schema after the checkpoint was written, left at its default, changes nothing already
+    computed (its default is the behaviour the checkpoint was computed with)."""
+    out = {s: dict(v) if isinstance(v, dict) else v for s, v in stored.items()}
+    for section, spec in SCHEMA.items():
+        if isinstance(spec, Variant):
+            spec = spec.kinds.get((case.get(section) or {}).get(spec.on), {})
+        if not isinstance(spec, dict) or not isinstance(out.get(section), dict):
+            continue
+        for key, k in spec.items():
+            if isinstance(k, Key) and key not in out[section] and k.default is not REQUIRED:
+                out[section][key] = k.default
+    return out
 
 
 def _first_difference(a, b, where=""):
@@ -85,8 +103,9 @@ def check_restart(out, case, end):
     except ValueError as e:
         return str(e), None
     path = os.path.join(out, NAME)
-    if h["case_hash"] != case_hash(case):
-        key, was, now = _first_difference(_comparable(h["case"]), _comparable(case)) or ("?", "?", "?")
+    if h["case_hash"] != case_hash(case) and case_hash(_with_new_defaults(h["case"], case)) != case_hash(case):
+        key, was, now = _first_difference(_comparable(_with_new_defaults(h["case"], case)),
+                                          _comparable(case)) or ("?", "?", "?")
         return (f"{path}: --restart: the checkpoint belongs to another case ({key} = {was!r} there, "
                 f"{now!r} here)"), None
     if h["t"] >= end - 1e-9 * h["dt"]:

@@ -307,8 +307,10 @@ def test_a_checkpoint_from_before_a_new_key_continues_when_the_key_is_at_its_def
     uninterrupted run bit for bit. Set to another value, the key is what the refusal names."""
     d = copy(halves[1], tmp_path)
     _as_written_before(d, "collision", "min_separation")
-    ok(run(DAM, d, "--end-time", END, "--restart"))
+    r = ok(run(DAM, d, "--end-time", END, "--restart"))
     assert largest_difference(ref[1], d) <= 1e-12 and summary(d)["status"] == "ok"
+    assert "the checkpoint predates collision.min_separation: the run goes on with their defaults from t = 0.05 s" \
+        in r.stderr                                      # the default is not always what older code did
     d2 = copy(halves[1], tmp_path, "other")
     _as_written_before(d2, "collision", "min_separation")
     r = run(DAM, d2, "--end-time", END, "--restart", "--set", "collision.min_separation=0.3")

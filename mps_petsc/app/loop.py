@@ -77,6 +77,9 @@ def run(case, opts, comm):
     why = comm.bcast(why, root=0)
     if why:
         return error(why)
+    if rank == 0 and header and header.get("keys_new_since"):
+        print(f"warning: {out}: the checkpoint predates {', '.join(header['keys_new_since'])}: the run goes on "
+              f"with their defaults from t = {header['t']:.6g} s", file=sys.stderr, flush=True)
     if rank == 0:
         print(f"{case['case']['name']}: {'at least ' if case['time']['adaptive'] else ''}"
               f"{budget.steps(case, end):.0f} steps; memory "

@@ -46,10 +46,11 @@ def _comparable(case):
     return c
 
 
-def _with_new_defaults(stored, case):
-    """The stored case with each key it lacks and the current schema has given its default: a key added
-    to the schema after the checkpoint was written, left at its default, changes nothing already
-    computed (its default is the behaviour the checkpoint was computed with)."""
+def _with_new_defaults(stored, case, filled=None):
+    """The stored case with each key it lacks and the current schema has given its default (a key added
+    to the schema after the checkpoint was written); filled: a list that gets their dotted names. The
+    run goes on with the default from the restart, and says so: the default is not always what the
+    older code did (collision.min_separation's 0.5 did not exist before it)."""
     out = {s: dict(v) if isinstance(v, dict) else v for s, v in stored.items()}
     for section, spec in SCHEMA.items():
         if isinstance(spec, Variant):
@@ -59,6 +60,8 @@ def _with_new_defaults(stored, case):
         for key, k in spec.items():
             if isinstance(k, Key) and key not in out[section] and k.default is not REQUIRED:
                 out[section][key] = k.default
+                if filled is not None:
+                    filled.append(f"{section}.{key}")
     return out
 
 
@@ -103,7 +106,8 @@ def check_restart(out, case, end):
     except ValueError as e:
         return str(e), None
     path = os.path.join(out, NAME)
-    if h["case_hash"] != case_hash(case) and case_hash(_with_new_defaults(h["case"], case)) != case_hash(case):
+    filled = []
+    if h["case_hash"] != case_hash(case) and case_hash(_with_new_defaults(h["case"], case, filled)) != case_hash(case):
         key, was, now = _first_difference(_comparable(_with_new_defaults(h["case"], case)),
                                           _comparable(case)) or ("?", "?", "?")
         return (f"{path}: --restart: the checkpoint belongs to another case ({key} = {was!r} there, "
@@ -111,6 +115,7 @@ def check_restart(out, case, end):
     if h["t"] >= end - 1e-9 * h["dt"]:
         return (f"{path}: --end-time: the checkpoint is at t = {h['t']:.6g} s, not before the end time "
                 f"{end:g} s (give a later --end-time)"), None
+    h["keys_new_since"] = filled if h["case_hash"] != case_hash(case) else []
     return _outputs_hold(out, h), h
 
 

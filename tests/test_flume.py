@@ -98,6 +98,11 @@ def test_report_from_the_run(flume, tmp_path):
     assert "## Shallow-water cross-check" in md and "| largest depth at the wall (m) |" in md
     off = json.loads((flume / "summary.json").read_text())["flume"]["gauges"]["offshore"]
     assert f"| {off['settled_eta']:.4f} | {off['max_eta_settled']:.3f} |" in md          # the gauges' table
+    # the impulsive window's raw peak: its excess over the stage-2 record is a pulse some tens of ms long
+    # at this l0 (measured 30 ms), of which the two stages keep a fraction (measured 0.18)
+    b = json.loads((flume / "summary.json").read_text())["probes"]["bottom"]
+    assert b["impulsive_raw_pa"] > b["impulsive_pa"] and 0.0 < b["filter_retention"] < 0.5 and b["impulsive_width_s"] < 0.2
+    assert f"| {b['impulsive_raw_pa'] / 1e3:.2f} | {b['impulsive_width_s']:.3f} | {b['filter_retention']:.2f} |" in md
     # the design formulas' loads beside the wall force, for this run's own a_I and h
     assert "| Tanimoto et al. (1984), with the still water |" in md and "| Asakura et al. (2000) |" in md
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mps_petsc.post.stabilization import (AVERAGE_HALF_WIDTH, MEDIAN_WINDOW, StabilizeError, impact_time,
-                                     initial_level, split, stabilize, stabilize_csv)
+                                     initial_level, peak_width, retention, split, stabilize, stabilize_csv)
 
 DT = 0.002
 T = np.arange(5001) * DT  # 0 .. 10 s
@@ -101,6 +101,26 @@ def test_peak_attenuation_against_the_closed_form(fwhm):
     assert r["mean"].max() == pytest.approx(gauss_box_mean(0.0, fwhm, w), abs=0.002)
     assert r["median"].max() == pytest.approx(gauss_box_mean(MEDIAN_WINDOW / 4, fwhm, w), abs=0.008)
     assert r["median"].max() == pytest.approx({0.1: 0.72, 0.15: 0.84, 0.2: 0.91, 0.3: 0.96}[fwhm], abs=0.01)
+
+
+@pytest.mark.parametrize("width", [0.01, 0.03, 0.1, 0.3, 1.0])
+def test_retention_of_a_half_sine_pulse_against_the_closed_form(width):
+    """The share of a half-sine pulse of the given duration the two stages keep, against the same
+    closed form as above: stage 1 is the box mean over W1 = 51 dt, stage 2 returns the stage-1 value
+    W2 / 4 from the crest (W2 = 51 dt). A 10 ms pulse keeps 6 %, a 1 s one 99 %."""
+    w1 = w2 = 51 * DT
+    a = width / 2 + w2 / 4 - w1 / 2
+    lo, hi = np.clip([a, a + w1], 0.0, width)
+    closed = width / (math.pi * w1) * (math.cos(math.pi * lo / width) - math.cos(math.pi * hi / width))
+    assert retention(width, DT) == pytest.approx(closed, abs=0.01)
+    assert 0.0 < retention(width, DT) <= 1.0
+
+
+def test_peak_width_is_the_full_width_at_half_maximum():
+    tri = np.clip(1.0 - np.abs(T - 3.0) / 0.2, 0.0, None)        # base 0.4 s: half its height over 0.2 s
+    peak, width = peak_width(T, 5.0 * tri, 2.5, 3.5)
+    assert peak == pytest.approx(5.0) and width == pytest.approx(0.2, abs=1.5 * DT)   # to the sample
+    assert peak_width(T, tri, 8.0, 9.0) == (0.0, DT) and peak_width(T, tri, 20.0, 21.0) == (None, None)
 
 
 # --- impact and split ---

@@ -38,6 +38,18 @@ def settled_level(t, eta, x, flat_length, depth, g):
     return float(np.mean(eta[m]))
 
 
+def _impulsive_raw(t, raw, median, impact, st):
+    """The impulsive window's raw peak, the duration of its excess over the stage-2 record (the width
+    at half the excess's peak) and the share of a half-sine pulse of that duration the two stages keep."""
+    end = impact + st["impulsive_window"]
+    window = (t >= impact) & (t <= end)
+    peak = float(np.max(raw[window])) if window.any() else None
+    _, width = stabilization.peak_width(t, raw - median, impact, end)
+    keep = stabilization.retention(width, stabilization.time_step(t), st["half_width"], st["median_window"]) \
+        if width else None
+    return {"impulsive_raw_pa": peak, "impulsive_width_s": width, "filter_retention": keep}
+
+
 def _at(t, series, when):
     return float(series[int(np.argmin(np.abs(t - when)))])
 
@@ -83,6 +95,8 @@ def analyze(probes_path, scene, case, pressure_info, gauge_info):
         s = stabilization.split(t, med, impact, st["impulsive_window"]) if impact is not None else \
             {"impulsive_pa": None, "impulsive_t": None, "standing_pa": None, "standing_t": None,
              "design_pa": float(med.max())}
+        if impact is not None:
+            s.update(_impulsive_raw(t, d["pressure"][name], med, impact, st))
         out["probes"][name] = {"z": z.get(name), **s}
 
     wall = [n for n in medians if z.get(n) is not None]

@@ -137,6 +137,34 @@ def stabilize(time, pressure, half_width=AVERAGE_HALF_WIDTH, median_window=MEDIA
     }
 
 
+def retention(width, dt, half_width=AVERAGE_HALF_WIDTH, median_window=MEDIAN_WINDOW):
+    """The stage-2 peak of a unit half-sine pulse `width` s long, sampled every dt: the share of an
+    impulsive peak of that duration the two stages keep (1 for a pulse much longer than both windows)."""
+    w = _half_samples(width, dt, "width") * dt
+    pad = half_width + median_window + dt
+    t = np.arange(-pad, w + pad + 0.5 * dt, dt)
+    p = np.sin(np.pi * np.clip(t / w, 0.0, 1.0)) if w > 0 else np.zeros_like(t)
+    return float(stabilize(t, p, half_width, median_window)["median"].max())
+
+
+def peak_width(time, series, start, end):
+    """(peak, width): the largest value of `series` in [start, end] and how long (s) it stays above
+    half of it around there: the full width at half maximum, measured from 0."""
+    t = np.asarray(time, float)
+    x = np.asarray(series, float)
+    idx = np.flatnonzero((t >= start) & (t <= end))
+    if idx.size == 0:
+        return None, None
+    k = int(idx[np.argmax(x[idx])])
+    half = 0.5 * x[k]
+    lo = hi = k
+    while lo > 0 and x[lo - 1] > half:
+        lo -= 1
+    while hi + 1 < x.size and x[hi + 1] > half:
+        hi += 1
+    return float(x[k]), float(t[hi] - t[lo] + time_step(t))
+
+
 def initial_level(time, series):
     """Median of the series over its first INITIAL_DURATION seconds (at least the first sample)."""
     t = np.asarray(time, float)

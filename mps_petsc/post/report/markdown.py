@@ -40,11 +40,15 @@ def _report_md(run, figures):
     info = _probe_info(run)
     if info:
         L += ["## Wall pressure probes", "",
-              "z is the height above the wall foot; pressures in kPa, times in s.", ""]
+              "z is the height above the wall foot; pressures in kPa, times in s. Raw: the raw record's "
+              "peak in the impulsive window; width: how long its excess over the stage-2 record stays above half "
+              "its peak; kept: the share of a half-sine pulse of that width the two stages keep.", ""]
         L += _md_table(
-            ["probe", "z (m)", "impulsive (kPa)", "t (s)", "standing (kPa)", "t (s)", "design (kPa)"],
+            ["probe", "z (m)", "impulsive (kPa)", "t (s)", "standing (kPa)", "t (s)", "design (kPa)",
+             "raw impulsive (kPa)", "width (s)", "kept"],
             [[n, _fmt(d.get("z"), 3), _kpa(d.get("impulsive_pa")), _fmt(d.get("impulsive_t"), 3),
-              _kpa(d.get("standing_pa")), _fmt(d.get("standing_t"), 3), _kpa(d.get("design_pa"))]
+              _kpa(d.get("standing_pa")), _fmt(d.get("standing_t"), 3), _kpa(d.get("design_pa")),
+              _kpa(d.get("impulsive_raw_pa")), _fmt(d.get("impulsive_width_s"), 3), _fmt(d.get("filter_retention"), 2)]
              for n, d in info.items()])
         L.append("")
     else:

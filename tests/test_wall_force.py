@@ -13,6 +13,7 @@ from conftest import CASES, mps_flume
 from mps_petsc.measure.wall_force import wall_force_sums
 from mps_petsc.output.probes import ProbeWriter, read_probes
 from mps_petsc.particles import DUMMY, FLUID, WALL
+from mps_petsc.post import formulas
 from mps_petsc.post.force import analyze_force
 from mps_petsc.post.report import write_report
 
@@ -203,11 +204,15 @@ def test_the_formulas_loads_stand_beside_the_design_force(tmp_path):
     case = {"stabilization": {"half_width": 0.05, "median_window": 0.1, "impulsive_window": 0.5},
             "physics": {"rho": 1000.0, "g": 9.81}, "scene": {"depth": 1.2}}
     s = analyze_force(path, case, 40.0, 1.0, impact=2.0, flume={"incident_amplitude": 0.25, "inundation_depth": 0.4})
-    rg, a, h = 9810.0, 0.25, 0.2                       # 0.2 m of still water at the wall
+    a, h = 0.25, 0.2                                   # 0.2 m of still water at the wall
     tn, asa = s["formulas"]["tanimoto"], s["formulas"]["asakura"]
-    assert tn["Fx"] == pytest.approx(2.2 * rg * a * (h + 1.5 * a) + rg * h * h / 2, rel=1e-12)
-    assert tn["moment"] == pytest.approx(2.2 * rg * a * (h * h / 2 + 1.5 * a * (a + h)) + rg * h ** 3 / 6, rel=1e-12)
-    assert asa["Fx"] == pytest.approx(4.5 * rg * 0.16) and asa["moment"] == pytest.approx(4.5 * rg * 0.064)
+    # the loads are the profiles' integrals over the wall, taken here by the trapezoid rule about the
+    # foot: Tanimoto's excess plus the still water's hydrostatic pressure, and Asakura's for h = 0.4 m
+    z = np.linspace(0.0, 1.5, 300001)                 # height above the wall foot, past both run-ups
+    for f, p in ((tn, formulas.tanimoto_profile(z - h, a) + 9810.0 * np.clip(h - z, 0.0, None)),
+                 (asa, formulas.asakura_profile(z, 0.4))):
+        assert f["Fx"] == pytest.approx(np.trapz(p, z), rel=1e-6)
+        assert f["moment"] == pytest.approx(np.trapz(p * z, z), rel=1e-6)
     assert s["Fx"]["design"] == pytest.approx(3000.0, rel=0.01)
     assert tn["ratio_Fx"] == pytest.approx(s["Fx"]["design"] / tn["Fx"]) and asa["ratio_moment"] > 0
     (tmp_path / "summary.json").write_text(json.dumps({"case": "synthetic", "wall_force": s}))

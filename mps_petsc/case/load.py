@@ -14,7 +14,7 @@ from .errors import CaseError, Invalid, fail
 from .schema import SCHEMA
 from .validate import section_keys, unknown, validate
 
-__all__ = ["CaseError", "load_case", "parse_override"]
+__all__ = ["CaseError", "complete", "load_case", "parse_override"]
 
 
 def parse_override(text):
@@ -71,10 +71,16 @@ def load_case(path, overrides=()):
                 fail(e.key, e.why)
             _apply_override(raw, section, key, value)
             explicit.add((section, key))
-        presets.fill(raw)          # under the file's keys and --set
-        schemes.fill(raw)
-        case = validate(raw)
+        case = complete(raw)
         presets.scale_dt(case, explicit)
         return case
     except Invalid as e:
         raise CaseError(path, e.key, e.why) from None
+
+
+def complete(raw):
+    """The case with the preset's and the scheme's keys where raw has none (under the file's keys and
+    --set), then every default, checked (Invalid if not). raw is filled in place."""
+    presets.fill(raw)
+    schemes.fill(raw)
+    return validate(raw)

@@ -110,13 +110,21 @@ class Probes:
         the case has none), None elsewhere. Collective."""
         n = parts.n_owned
         x, y, kind = parts.x[:n], parts.y[:n], parts.kind[:n]
-        sums = np.zeros((2, self.px.size))
-        _pressure_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.re, sums)
+        m = self.px.size
+        # the pressure sums, and in one more column the basin's water, reduced together
+        sums = np.zeros((2, m + 1))
+        _pressure_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.re, sums[:, :m])
         if self.sensor.any():
-            face = np.zeros((2, self.px.size))
+            face = np.zeros((2, m))
             sensor_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.half, self.vertical, self.l0, face)
-            sums[:, self.sensor] = face[:, self.sensor]
+            sums[:, :m][:, self.sensor] = face[:, self.sensor]
+        if self.basin_start is not None:
+            sums[0, m] = np.count_nonzero((kind == FLUID) & (x > self.basin_start))
         total = reduce_sum_to_root(self.comm, sums)
+        basin = None
+        if total is not None:
+            basin = float(total[0, m]) * self.l0 * self.l0 if self.basin_start is not None else None
+            total = total[:, :m]
 
         start, ys = _gauge_strips(x, y, kind, n, self.gx, self.l0)
         strips = self.comm.gather((start, ys), root=0) if self.gx.size else None
@@ -129,11 +137,6 @@ class Probes:
             front = float(glob[0]) if glob is not None else None
 
         force = self.wall_force.sample(parts) if self.wall_force else None
-        basin = None
-        if self.basin_start is not None:
-            local = np.array([np.count_nonzero((kind == FLUID) & (x > self.basin_start))], float)
-            total_b = reduce_sum_to_root(self.comm, local)
-            basin = float(total_b[0]) * self.l0 * self.l0 if total_b is not None else None
         if self.comm.Get_rank() != 0:
             return None
         with np.errstate(invalid="ignore", divide="ignore"):

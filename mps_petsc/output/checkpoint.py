@@ -21,8 +21,8 @@ import h5py
 import numpy as np
 
 from .atomic import fsync_path
-from ..case.keys import REQUIRED, Key, Variant
-from ..case.schema import SCHEMA
+from ..case.errors import Invalid
+from ..case.load import complete
 from .probes import probe_series
 from ..particles import FIELDS, Particles
 
@@ -46,23 +46,20 @@ def _comparable(case):
     return c
 
 
-def _with_new_defaults(stored, case, filled=None):
-    """The stored case with each key it lacks and the current schema has given its default (a key added
-    to the schema after the checkpoint was written); filled: a list that gets their dotted names. The
-    run goes on with the default from the restart, and says so: the default is not always what the
-    older code did (collision.min_separation's 0.5 did not exist before it)."""
-    out = {s: dict(v) if isinstance(v, dict) else v for s, v in stored.items()}
-    for section, spec in SCHEMA.items():
-        if isinstance(spec, Variant):
-            spec = spec.kinds.get((case.get(section) or {}).get(spec.on), {})
-        if not isinstance(spec, dict) or not isinstance(out.get(section), dict):
-            continue
-        for key, k in spec.items():
-            if isinstance(k, Key) and key not in out[section] and k.default is not REQUIRED:
-                out[section][key] = k.default
-                if filled is not None:
-                    filled.append(f"{section}.{key}")
-    return out
+def _with_new_defaults(stored):
+    """(case, keys): the stored case completed as a case file is (case/load.py `complete`: preset,
+    scheme, defaults), and the dotted keys that added: keys the schema gained after the checkpoint was
+    written. The run goes on with them from the restart, and says so: a new key's default is not always
+    what the older code did (collision.min_separation's 0.5 l0 did not exist before it). (stored, [])
+    when today's checks refuse the stored case."""
+    raw = json.loads(json.dumps(stored))
+    try:
+        case = complete(raw)
+    except Invalid:
+        return stored, []
+    keys = [f"{s}.{k}" for s, sec in case.items() if isinstance(sec, dict) for k in sec
+            if k not in (stored.get(s) or {})]
+    return case, keys
 
 
 def _first_difference(a, b, where=""):
@@ -106,16 +103,16 @@ def check_restart(out, case, end):
     except ValueError as e:
         return str(e), None
     path = os.path.join(out, NAME)
-    filled = []
-    if h["case_hash"] != case_hash(case) and case_hash(_with_new_defaults(h["case"], case, filled)) != case_hash(case):
-        key, was, now = _first_difference(_comparable(_with_new_defaults(h["case"], case)),
-                                          _comparable(case)) or ("?", "?", "?")
-        return (f"{path}: --restart: the checkpoint belongs to another case ({key} = {was!r} there, "
-                f"{now!r} here)"), None
+    h["keys_new_since"] = []
+    if h["case_hash"] != case_hash(case):
+        stored, h["keys_new_since"] = _with_new_defaults(h["case"])
+        if case_hash(stored) != case_hash(case):
+            key, was, now = _first_difference(_comparable(stored), _comparable(case)) or ("?", "?", "?")
+            return (f"{path}: --restart: the checkpoint belongs to another case ({key} = {was!r} there, "
+                    f"{now!r} here)"), None
     if h["t"] >= end - 1e-9 * h["dt"]:
         return (f"{path}: --end-time: the checkpoint is at t = {h['t']:.6g} s, not before the end time "
                 f"{end:g} s (give a later --end-time)"), None
-    h["keys_new_since"] = filled if h["case_hash"] != case_hash(case) else []
     return _outputs_hold(out, h), h
 
 

@@ -141,7 +141,7 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     log = lambda s: print(s, flush=True)   # noqa: E731
     md = ["# Grid convergence", "",
-          "Same Courant number at every spacing; base numerics (CG + BoomerAMG, rtol 1e-8, re = 4 l0). "
+          "Same Courant number at every spacing; base numerics (CG + BoomerAMG, rtol 1e-8, the default radii). "
           "p from successive triples (coarse first); Richardson: f3 + (f3 - f2) / (r^p - 1).", ""]
     if not args.no_flume:
         res = run_spacings("flume", "flume_s30_T10.toml", sorted(args.flume_l0, reverse=True),

@@ -179,3 +179,43 @@ def test_rows_in_any_neighbour_order_give_the_same_blocks(system):
         np.testing.assert_allclose(v1, v2, rtol=1e-13)
         starts = p1[:-1]
         assert np.all((np.diff(c1) > 0) | np.isin(np.arange(1, c1.size), starts[1:]))  # sorted rows
+
+
+def _pc_view(solver, A, rhs, path):
+    """The preconditioner's settings as PETSc prints them, after a solve has set it up."""
+    solver.solve(A, rhs, np.zeros(rhs.size))
+    viewer = PETSc.Viewer().createASCII(str(path), comm=PETSc.COMM_WORLD)
+    solver.ksp.getPC().view(viewer)
+    viewer.destroy()
+    return " ".join(open(path).read().split())
+
+
+def test_boomeramg_defaults_reach_hypre_and_the_users_flags_win(system, tmp_path):
+    """solver/ppe.py's BoomerAMG settings are what hypre runs with (coarsening, threshold, the hybrid
+    Gauss-Seidel sweeps forward down and backward up); a -pc_hypre_boomeramg_* flag of the user's wins
+    over its key, and -pc_hypre_boomeramg_relax_type_all over both sweeps."""
+    from mps_petsc.solver.ppe import BOOMERAMG, RELAX_ALL, PressureSolver
+    sim, A, rhs, _ = system
+    opts = PETSc.Options()
+    keys = [*BOOMERAMG, RELAX_ALL]
+    saved = {k: opts.getString(k) for k in keys if opts.hasName(k)}
+
+    def clear():
+        for k in keys:
+            if opts.hasName(k):
+                del opts[k]
+    try:
+        clear()
+        text = _pc_view(PressureSolver(sim.comm), A, rhs, tmp_path / "defaults.txt")
+        assert "Relax down SOR/Jacobi Relax up backward-SOR/Jacobi" in text
+        assert "Threshold for strong coupling 0.5" in text and "Coarsen type HMIS" in text
+        clear()
+        opts[RELAX_ALL] = "Jacobi"
+        opts["pc_hypre_boomeramg_strong_threshold"] = "0.25"
+        text = _pc_view(PressureSolver(sim.comm), A, rhs, tmp_path / "user.txt")
+        assert "Relax down Jacobi Relax up Jacobi" in text
+        assert "Threshold for strong coupling 0.25" in text and "Coarsen type HMIS" in text
+    finally:
+        clear()
+        for k, v in saved.items():
+            opts[k] = v

@@ -17,13 +17,20 @@ from ..case.presets import flag_values
 from ..mps.scratch import chunks, close_gaps
 
 INT_TYPE = PETSc.IntType
-# BoomerAMG for the MPS pressure matrix, measured on the seed flume (74,175 particles, 1 rank, from
-# rest; docs/performance.md): HMIS coarsening with ext+i interpolation (P_max 4), strong threshold 0.5
-# and one level of aggressive coarsening take 0.61 of the solve time of hypre's defaults, at 8.3 CG
-# iterations a step against 5.4. Any -pc_hypre_boomeramg_* flag overrides its key.
+# BoomerAMG for the MPS pressure matrix, measured on the seed flume (74,175 particles; docs/performance.md):
+# HMIS coarsening with ext+i interpolation (P_max 4), strong threshold 0.5 and one level of aggressive
+# coarsening take 0.61 of the solve time of hypre's defaults (1 rank, from rest), at 8.3 CG iterations a
+# step against 5.4. One hybrid Gauss-Seidel sweep forward on the way down and backward on the way up
+# (a symmetric V-cycle still, as CG needs) instead of PETSc's symmetric sweep both ways takes 0.79 of
+# the solve and 0.86 of the step in the developed wave (2 ranks, after a run to 3 s), at the same
+# iterations. Any -pc_hypre_boomeramg_* flag overrides its key (-pc_hypre_boomeramg_relax_type_all
+# both relax keys).
 BOOMERAMG = {"pc_hypre_boomeramg_coarsen_type": "HMIS", "pc_hypre_boomeramg_interp_type": "ext+i",
              "pc_hypre_boomeramg_P_max": "4", "pc_hypre_boomeramg_strong_threshold": "0.5",
-             "pc_hypre_boomeramg_agg_nl": "1"}
+             "pc_hypre_boomeramg_agg_nl": "1",
+             "pc_hypre_boomeramg_relax_type_down": "SOR/Jacobi",
+             "pc_hypre_boomeramg_relax_type_up": "backward-SOR/Jacobi"}
+RELAX_ALL = "pc_hypre_boomeramg_relax_type_all"   # a user's relax type for every sweep
 DIAGONAL_SHIFT = 1e-8  # relative; keeps a fluid cluster with no p = 0 neighbour non-singular
 
 
@@ -95,7 +102,9 @@ class PressureSolver:
         pc = ksp.getPC()
         if pc.getType() == PETSc.PC.Type.HYPRE and pc.getHYPREType() == "boomeramg":
             opts = PETSc.Options()
-            fresh = {k: v for k, v in BOOMERAMG.items() if not opts.hasName(k)}
+            fresh = {k: v for k, v in BOOMERAMG.items()
+                     if not opts.hasName(k) and not (k.startswith("pc_hypre_boomeramg_relax_type_")
+                                                     and opts.hasName(RELAX_ALL))}
             for k, v in fresh.items():
                 opts.setValue(k, v)
             if fresh:

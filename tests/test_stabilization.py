@@ -120,7 +120,11 @@ def test_peak_width_is_the_full_width_at_half_maximum():
     tri = np.clip(1.0 - np.abs(T - 3.0) / 0.2, 0.0, None)        # base 0.4 s: half its height over 0.2 s
     peak, width = peak_width(T, 5.0 * tri, 2.5, 3.5)
     assert peak == pytest.approx(5.0) and width == pytest.approx(0.2, abs=1.5 * DT)   # to the sample
-    assert peak_width(T, tri, 8.0, 9.0) == (0.0, DT) and peak_width(T, tri, 20.0, 21.0) == (None, None)
+    assert peak_width(T, tri, 20.0, 21.0) == (None, None)                # no samples
+    # no pulse in the window (a dry probe's excess: zero, or rounding above it): no width, where half
+    # the peak would take in the whole record (the seed flume's probe at 0.56 m: 3e-12 Pa, "10.8 s")
+    assert peak_width(T, tri, 8.0, 9.0) == (0.0, None) and peak_width(T, tri - 1.0, 1.0, 2.0) == (-1.0, None)
+    assert peak_width(T, tri + 3e-12, 8.0, 9.0) == (pytest.approx(3e-12), None)
 
 
 # --- impact and split ---

@@ -149,13 +149,17 @@ def retention(width, dt, half_width=AVERAGE_HALF_WIDTH, median_window=MEDIAN_WIN
 
 def peak_width(time, series, start, end):
     """(peak, width): the largest value of `series` in [start, end] and how long (s) it stays above
-    half of it around there: the full width at half maximum, measured from 0."""
+    half of it around there: the full width at half maximum, measured from 0. A peak that is not
+    above a billionth of the record's largest magnitude is no pulse but rounding (a dry probe's
+    zeros less their median): its width is None, as half of it would hold all of the record."""
     t = np.asarray(time, float)
     x = np.asarray(series, float)
     idx = np.flatnonzero((t >= start) & (t <= end))
     if idx.size == 0:
         return None, None
     k = int(idx[np.argmax(x[idx])])
+    if not x[k] > 1e-9 * np.abs(x).max():
+        return float(x[k]), None
     half = 0.5 * x[k]
     lo = hi = k
     while lo > 0 and x[lo - 1] > half:

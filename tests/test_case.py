@@ -119,7 +119,8 @@ def test_defaults_filled_with_their_types(tmp_path):
                            "surface_radius": 0.0, "count_ratio": 0.0, "surface_asymmetry": 0.0, "shifting": 0.0, "source": "density", "source_gamma": 0.01,
                            "relaxation": 0.2}
     assert case["collision"] == {"enabled": True, "distance": 0.5, "wall_distance": 0.5,
-                                 "restitution": 0.2, "wall_return": True, "min_separation": 0.5}
+                                 "restitution": 0.2, "wall_return": True, "min_separation": 0.5,
+                                 "wall_separation": 0.5}
     assert case["time"]["courant_max"] == 0.2
     assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5}
     assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}

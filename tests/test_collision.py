@@ -138,13 +138,13 @@ def test_cloud_result_does_not_depend_on_particle_order_and_keeps_momentum():
 GAP = 0.3 * L0
 
 
-def opened(x, y, kind, gid=None):
+def opened(x, y, kind, gid=None, wall_gap=0.0):
     x, y = np.array(x, float), np.array(y, float)
     kind = np.array(kind, np.int8)
     gid = np.arange(x.size) if gid is None else np.array(gid, np.int64)
     ptr, idx = neighbor_list(x, y, x.size, L0)
     shift = np.zeros((3, x.size))
-    close_pair_shifts(x, y, kind, x.size, ptr, idx, GAP, gid, shift)
+    close_pair_shifts(x, y, kind, x.size, ptr, idx, GAP, gid, shift, wall_gap)
     return x + shift[0], y + shift[1], shift[2]
 
 
@@ -159,14 +159,20 @@ def test_overlapping_fluid_pair_opens_to_the_gap_about_its_centre():
     assert moved.tolist() == [1.0, 1.0]
 
 
-def test_pairs_at_the_gap_and_wall_pairs_are_left_alone():
-    """Fluid particles 0.31 l0 apart, and a fluid particle 0.1 l0 from a wall particle (the collision
-    and the wall guard deal with walls), do not move."""
+def test_pairs_at_the_gap_are_left_alone_and_a_wall_pair_only_with_a_wall_gap():
+    """Fluid particles 0.31 l0 apart do not move. A fluid particle 0.1 l0 from a wall particle moves
+    only with a wall gap (collision.wall_separation), and then all of the shortfall itself, along the
+    pair's line: to 0.4 l0 from it with a gap of 0.4 l0; the wall particle stays."""
     x1, y1, moved = opened([0.0, 0.31 * L0], [0.0, 0.0], [FLUID, FLUID])
     np.testing.assert_array_equal(x1, [0.0, 0.31 * L0])
     x2, y2, moved2 = opened([0.0, 0.1 * L0], [0.0, 0.0], [FLUID, WALL])
     np.testing.assert_array_equal(x2, [0.0, 0.1 * L0])
     assert moved.sum() == 0 and moved2.sum() == 0
+    x3, y3, moved3 = opened([0.0, 0.06 * L0], [0.0, 0.08 * L0], [FLUID, WALL], wall_gap=0.4 * L0)
+    np.testing.assert_allclose([x3[0], y3[0]], [-0.18 * L0, -0.24 * L0], rtol=0, atol=1e-15)
+    assert (x3[1], y3[1]) == (0.06 * L0, 0.08 * L0) and moved3.tolist() == [1.0, 0.0]
+    x4, _, moved4 = opened([0.0, 0.45 * L0], [0.0, 0.0], [FLUID, WALL], wall_gap=0.4 * L0)
+    assert x4[0] == 0.0 and moved4.sum() == 0
 
 
 def test_coincident_particles_part_along_x_by_gid():

@@ -102,6 +102,8 @@ SCHEMA = {
         "wall_return": Key(bool, True),
         # fluid pairs closer than this (units of l0) are opened to it before the PPE (0: off)
         "min_separation": Key(float, 0.5, Range("[0, 1)")),
+        # ... and a fluid particle closer than this (l0) to a wall or dummy particle is moved out to it
+        "wall_separation": Key(float, 0.5, Range("[0, 1)")),
     },
     "time": {
         "dt":          Key(float, check=POSITIVE),        # s; with adaptive, the largest step

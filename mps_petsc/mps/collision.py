@@ -62,13 +62,16 @@ def collision(x, y, u, v, kind, n_rows, ptr, idx, dist, wall_dist, restitution, 
 
 
 @njit(cache=True, parallel=True)
-def close_pair_shifts(x, y, kind, n_rows, ptr, idx, gap, gid, shift):
+def close_pair_shifts(x, y, kind, n_rows, ptr, idx, gap, gid, shift, wall_gap=0.0):
     """Moves that open every fluid pair closer than `gap` to `gap`: each partner goes half the
     shortfall along their line (so the pair's centre stays put). Particles cannot overlap, but at a
     Courant number near 1 a splash particle can run into the water's top row within one step, where
     the weight's 1/r singularity would then turn the pair into a pressure spike. Jacobi form on the
     positions as given (the same on every rank, ghosts included); coincident particles part along x,
-    the lower gid to the left. shift (3, >= n_rows): dx, dy and 1 where a row moved."""
+    the lower gid to the left. A fluid particle closer than `wall_gap` to a wall or dummy particle
+    moves the whole shortfall away from it (collision.wall_separation): in the paper's flume a surface
+    particle driven into the wall face at 3 m/s came within 0.25 l0 of the wall's particles and was
+    thrown up at 56 m/s. shift (3, >= n_rows): dx, dy and 1 where a row moved."""
     g2 = gap * gap
     for i in prange(n_rows):
         sx = 0.0
@@ -77,11 +80,17 @@ def close_pair_shifts(x, y, kind, n_rows, ptr, idx, gap, gid, shift):
         if kind[i] == FLUID:
             for k in range(ptr[i], ptr[i + 1]):
                 j = idx[k]
-                if kind[j] != FLUID:
-                    continue
                 rx = x[j] - x[i]
                 ry = y[j] - y[i]
                 r2 = rx * rx + ry * ry
+                if kind[j] != FLUID:
+                    # a wall or dummy particle closer than wall_gap: the fluid particle takes all of it
+                    if r2 < wall_gap * wall_gap and r2 > 0.0:
+                        r = np.sqrt(r2)
+                        sx -= (wall_gap - r) * rx / r
+                        sy -= (wall_gap - r) * ry / r
+                        moved = 1.0
+                    continue
                 if r2 >= g2:
                     continue
                 r = np.sqrt(r2)

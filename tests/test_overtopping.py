@@ -55,11 +55,13 @@ def test_an_overtopping_wave_finishes_and_the_basin_holds_its_water(overtopped):
     scene = make_scene(case)
     with h5py.File(os.path.join(overtopped, "particles.h5"), "r") as f:
         g = f["snapshots"][sorted(f["snapshots"])[-1]]
-        t, x, kind = g.attrs["time"], g["x"][:], g["kind"][:]
+        t, x, y, kind = g.attrs["time"], g["x"][:], g["y"][:], g["kind"][:]
     fluid = kind == FLUID
-    # the water is all there, to the particle: in the flume, on the wall's crest or in the basin
+    # the water is all there, to the particle: in the flume, on the wall's crest or in the basin (behind
+    # the wall, below its crest: water riding the crest's back edge may still fall back to the sea)
     assert fluid.sum() == s["particles_by_kind"]["fluid"]
-    in_basin = int(np.count_nonzero(fluid & (x > scene.basin_start)))
+    behind = x > scene.basin_start - 0.25 * scene.l0        # held on the back face at 0.5 l0 from its particles
+    in_basin = int(np.count_nonzero(fluid & behind & (y < scene.n_wall_top * scene.l0)))
     k = int(np.argmin(np.abs(d["time"] - t)))
     assert d["time"][k] == pytest.approx(t) and in_basin == round(v[k] / 0.1 ** 2)
 

@@ -8,7 +8,7 @@
 - front (dam break): the largest x of a fluid particle plus l0/2, from the back wall at x = 0;
 - wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py);
 - overtopping (a flume with a basin behind its wall): the water in the basin, fluid particles past
-  the basin's inner face times l0^2, in m^3 per metre of wall.
+  the basin's inner face (less l0/4) and below the wall's crest times l0^2, in m^3 per metre of wall.
 """
 import numpy as np
 from numba import njit
@@ -99,6 +99,12 @@ class Probes:
         self.front = bool(pr["front"])
         self.wall_force = WallForce(scene, comm) if pr.get("wall_force") else None
         self.basin_start = scene.basin_start   # None: no basin, nothing to count
+        # the water the basin holds: below the wall's crest (water riding the crest or splashing above
+        # it is not in yet, and may still fall back to the sea) and behind the wall's back face, less a
+        # quarter l0: collision.wall_separation holds water that runs back against that face at 0.5 l0
+        # from its particles, i.e. on the face itself (the wall guard returns centres deeper than 0.25 l0)
+        if self.basin_start is not None:
+            self.basin_top, self.basin_face = scene.n_wall_top * scene.l0, scene.basin_start - 0.25 * scene.l0
         # wall sensors: a face of the given diameter on the wall the point lies on
         self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
         x0, x1 = scene.box[0], scene.box[1]
@@ -119,7 +125,7 @@ class Probes:
             sensor_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.half, self.vertical, self.l0, face)
             sums[:, :m][:, self.sensor] = face[:, self.sensor]
         if self.basin_start is not None:
-            sums[0, m] = np.count_nonzero((kind == FLUID) & (x > self.basin_start))
+            sums[0, m] = np.count_nonzero((kind == FLUID) & (x > self.basin_face) & (y < self.basin_top))
         total = reduce_sum_to_root(self.comm, sums)
         basin = None
         if total is not None:

@@ -13,6 +13,7 @@
 import numpy as np
 from numba import njit
 
+from ..mps.wall import penetration
 from ..mps.weights import weight
 from ..parallel.comm import reduce_max_to_root, reduce_sum_to_root
 from ..particles import FLUID, DUMMY
@@ -102,9 +103,9 @@ class Probes:
         # the water the basin holds: below the wall's crest (water riding the crest or splashing above
         # it is not in yet, and may still fall back to the sea) and behind the wall's back face, less a
         # quarter l0: collision.wall_separation holds water that runs back against that face at 0.5 l0
-        # from its particles, i.e. on the face itself (the wall guard returns centres deeper than 0.25 l0)
+        # from its particles, i.e. on the face itself (the wall guard returns centres deeper than DEPTH)
         if self.basin_start is not None:
-            self.basin_top, self.basin_face = scene.n_wall_top * scene.l0, scene.basin_start - 0.25 * scene.l0
+            self.basin_top, self.basin_face = scene.n_wall_top * scene.l0, scene.basin_start - penetration.DEPTH * scene.l0
         # wall sensors: a face of the given diameter on the wall the point lies on
         self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
         x0, x1 = scene.box[0], scene.box[1]

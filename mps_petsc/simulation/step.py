@@ -163,7 +163,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
             with self.phase("halo"):
                 sl.refresh(P, ("x", "y", "u", "v"))
             gap = col_cfg["min_separation"] * self.l0
-            if gap > 0 or col_cfg["wall_separation"] > 0:  # after the collision has moved them too, from the refreshed ghosts
+            # after the collision has moved them too, from the refreshed ghosts
+            if gap > 0 or col_cfg["wall_separation"] > 0:
                 with self.phase("other"):
                     opened = self.scratch.get("close_pairs", 3 * n, np.float64).reshape(3, n)
                     close_pair_shifts(P.x, P.y, P.kind, n, ptr, idx, gap, P.gid, opened,

@@ -4,8 +4,11 @@
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export PETSC_DIR="${PETSC_DIR:-/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real}"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-# numba's on-disk cache lives in the project (shared by ranks; git-ignored)
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/.cache/numba}"
+# numba's on-disk cache lives in the project (shared by ranks; git-ignored), one folder per state of
+# the sources: numba checks only the cached function's own file, so a kernel that inlines a function
+# from another file (weights.weight) would keep the old one after that file changed
+SOURCES="$(find "$ROOT/mps_petsc" -name '*.py' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/.cache/numba/$SOURCES}"
 # one thread per MPI rank: BLAS/OpenMP threads would fight over the same cores
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
 VENV="$ROOT/.venv"

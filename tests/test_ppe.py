@@ -115,18 +115,18 @@ def test_preconditioner_reuse_rebuilds_every_n_solves(system):
         B.destroy()
 
 
-def test_preconditioner_rebuilt_at_new_layout_and_when_stale(system):
-    """A new row numbering (new_layout, called at every halo build) rebuilds the preconditioner at
-    the next solve; so does a solve whose iterations grew past pc_rebuild_growth times those of
-    the first solve with it: here a matrix whose diagonal moves away from the one the AMG
-    hierarchy was built for."""
+def test_preconditioner_rebuilt_afresh_and_when_stale(system):
+    """A new row numbering or a checkpoint (build_afresh, called at every halo build and
+    checkpoint) rebuilds the preconditioner at the next solve; so does a solve whose iterations
+    grew past pc_rebuild_growth times those of the first solve with it: here a matrix whose
+    diagonal moves away from the one the AMG hierarchy was built for."""
     sim, A, rhs, solved = system
     from mps_petsc.solver.ppe import PressureSolver
     solver = PressureSolver(sim.comm, pc_reuse=100, rebuild_growth=1.5)
     solver.solve(A, rhs, np.zeros(rhs.size))
     solver.solve(A, rhs, np.zeros(rhs.size))
     assert solver.setups == 1
-    solver.new_layout()
+    solver.build_afresh()
     solver.solve(A, rhs, np.zeros(rhs.size))
     assert solver.setups == 2
     first = solver._first_its
@@ -179,6 +179,38 @@ def test_rows_in_any_neighbour_order_give_the_same_blocks(system):
         np.testing.assert_allclose(v1, v2, rtol=1e-13)
         starts = p1[:-1]
         assert np.all((np.diff(c1) > 0) | np.isin(np.arange(1, c1.size), starts[1:]))  # sorted rows
+
+
+def test_laplacian_radius_under_the_list_s_gives_the_same_blocks(system):
+    """At a Laplacian radius under the neighbour list's (3.1 l0 in a 4 l0 list) the pairs within it
+    are kept per row (by the density pass, kernels.number_density) with their weights; the blocks
+    are those computed pair by pair from the whole list, and no row keeps a pair past the radius."""
+    from mps_petsc.mps.kernels import number_density
+    from mps_petsc.solver.ppe import assemble
+    sim, A, rhs, solved = system
+    P = sim.parts
+    n = P.n_owned
+    ptr, idx = neighbor_list(P.x, P.y, n, sim.re_max)
+    mask = sim.pressure_rows(P, ptr, idx)
+    m = sim.rows.size
+    re = 3.1 * sim.l0
+    lap_idx, w_lap, stop = np.empty_like(idx), np.empty(idx.size), np.empty(n, ptr.dtype)
+    nd, w_pair = np.empty(n), np.empty(idx.size)
+    number_density(P.x, P.y, P.kind, n, ptr, idx, sim.re_n, nd, np.empty(n, np.int8), w_pair, re, lap_idx, w_lap, stop)
+    np.testing.assert_array_equal(nd, P.n[:n])   # the density itself as without the pairs
+    kept = np.concatenate([lap_idx[ptr[i]:stop[i]] for i in range(n)])
+    rows_of = np.repeat(np.arange(n), stop - ptr[:-1])
+    r = np.hypot(P.x[kept] - P.x[rows_of], P.y[kept] - P.y[rows_of])
+    assert 0.3 * idx.size < kept.size < 0.8 * idx.size and r.max() <= re
+    whole = np.repeat(np.arange(n), np.diff(ptr))
+    assert kept.size == np.sum(np.hypot(P.x[idx] - P.x[whole], P.y[idx] - P.y[whole]) < re)
+    out = [assemble(P.x, P.y, P.kind, sim.rows, ptr, lap_idx, re, sim.lap_coef, sim.col, mask,
+                    sim.lap_coef * sim.n0_l, m // 3, 2 * m // 3, None, w_lap, stop=stop),
+           assemble(P.x, P.y, P.kind, sim.rows, ptr, idx, re, sim.lap_coef, sim.col, mask,
+                    sim.lap_coef * sim.n0_l, m // 3, 2 * m // 3)]
+    for one, other in zip(*out):
+        for a, b in zip(one, other):
+            np.testing.assert_array_equal(a, b)
 
 
 def _pc_view(solver, A, rhs, path):

@@ -162,6 +162,27 @@ def test_restart_other_rank_count(DAM, ref, halves, tmp_path, before, after):
     assert sum(s["owned_per_rank"]["end"]["fluid"]) == s["particles_by_kind"]["fluid"]
 
 
+def test_restart_with_pc_reuse_repeats_the_run_from_an_interval_checkpoint(DAM, tmp_path):
+    """With solver.pc_reuse a preconditioner serves several solves; a run restarted from a
+    checkpoint builds a new one at its first solve, and so does the run that wrote it, so a
+    restart from an interval checkpoint repeats the uninterrupted run bit for bit. The half run
+    stops at HALF by --end-time and its final checkpoint is where the whole run wrote one. Only
+    halo builds and checkpoints rebuild here (a reuse cycle of a few solves could end at the
+    checkpoint by chance); without the rebuild the runs differ by 6e-13."""
+    reuse = ["--set", "solver.pc_reuse=1000", "--set", "solver.pc_rebuild_growth=100", "--set", f"output.checkpoint_interval={HALF}"]
+    whole, d = tmp_path / "whole", tmp_path / "halves"
+    ok(run(DAM, whole, "--end-time", END, *reuse, ranks=1))
+    ok(run(DAM, d, "--end-time", HALF, *reuse, ranks=1))
+    ok(run(DAM, d, "--end-time", END, "--restart", *reuse, ranks=1))
+    s = summary(whole)
+    assert s["pc_setups"] < 0.5 * s["steps"]   # the reuse is real: fewer setups than solves
+    assert largest_difference(whole, d) == 0.0
+    (ta, a), (tb, b) = last_snapshot(whole), last_snapshot(d)
+    assert ta == tb == pytest.approx(END)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
 def snapshot_times(d):
     with h5py.File(os.path.join(d, "particles.h5")) as f:
         return [round(float(g.attrs["time"]), 9) for _, g in sorted(f["snapshots"].items())]

@@ -11,12 +11,17 @@ from .weights import dist, weight
 
 
 @njit(cache=True, parallel=True)
-def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair):
+def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0, idx_in=None, w_in=None, stop=None):
     """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall).
-    w_pair[k] keeps w of pair k (idx order): the PPE and the gradient at these positions reuse it."""
+    w_pair[k] keeps w of pair k (idx order): the PPE and the gradient at these positions reuse it.
+    With idx_in: the pairs within re_in < re (the Laplacian's radius) and their weights there, in
+    each row's own room of the list, row i's in idx_in[ptr[i]:stop[i]] (same order), so that the
+    PPE loops over its own neighbours only. That write is unconditional and its count steps by the
+    test: no branch on the distance."""
     for i in prange(n_rows):
         s = 0.0
         touched = 0
+        c = ptr[i]
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             r = dist(x, y, i, j)
@@ -25,8 +30,15 @@ def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair):
             s += w
             if kind[j] == FLUID and r <= re:
                 touched = 1
+            if idx_in is not None:
+                w2 = weight(r, re_in)
+                idx_in[c] = j
+                w_in[c] = w2
+                c += w2 > 0.0
         out[i] = s
         wet[i] = touched
+        if stop is not None:
+            stop[i] = c
 
 
 @njit(cache=True, parallel=True)

@@ -8,7 +8,7 @@ from .weights import dist, weight
 
 
 @njit(cache=True, parallel=True)
-def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, bounds, base,
+def ppe_rows(x, y, kind, rows, ptr, stop, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, bounds, base,
              dcols, dvals, dcount, ocols, ovals, ocount, w_pair):
     """Rows of -lap p = rhs, split as PETSc's MPIAIJ wants them: columns this rank owns, [lo, hi),
     in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r is
@@ -19,8 +19,8 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
     (fluid and wall); a neighbour on the free surface (p = 0) adds to the diagonal only. A
     free-surface row is the Dirichlet row p_i = 0 (diagonal only), so the matrix stays symmetric
     and the same size from step to step; `shift` (relative) keeps a cluster without any p = 0
-    neighbour non-singular. w_pair: the pair weights at radius re if the density pass has them
-    (same radius), else empty.
+    neighbour non-singular. Row i's neighbours are idx[ptr[i]:stop[i]]; w_pair: their weights at
+    radius re if the density pass computed them (kernels.number_density), else empty.
     """
     reuse = w_pair.size > 0
     for c in prange(bounds.size - 1):
@@ -39,7 +39,7 @@ def ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, shift, dirichlet
             d_last = -1
             o_last = -1
             if solved[i]:
-                for k in range(ptr[i], ptr[i + 1]):
+                for k in range(ptr[i], stop[i]):
                     j = idx[k]
                     if kind[j] == DUMMY:
                         continue

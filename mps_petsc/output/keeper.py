@@ -64,6 +64,8 @@ class Keeper:
             self.log.append(write(self.out, sim, loop))
         except OSError as e:
             raise RunError(f"step {sim.step_no}, t = {sim.t:.5f} s: {e}") from None
+        # a run restarted here builds its first preconditioner afresh: so does this one (solver.pc_reuse)
+        sim.solver.build_afresh()
 
     def whole_run(self, wall, phases):
         """Times of every segment so far, this one's included."""

@@ -35,7 +35,7 @@ class Halo:
         """What stays fixed until the next halo build: PPE numbering, which rows need neighbours."""
         P = self.parts
         self.number_rows()
-        self.solver.new_layout()
+        self.solver.build_afresh()
         # dummies need neighbours only to take their wall's pressure
         self.active = None if self.case["mps"]["dummy_pressure"] else P.kind[:P.n_owned] != DUMMY
         self.moved, self.halo_stale = 0.0, False

@@ -35,7 +35,14 @@ class Pressure:
         wet = self.scratch.get("wet", n, np.int8)
         # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
-        kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
+        if self.re_l == self.re_n:   # the PPE reuses these weights
+            kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
+        else:                        # and the pairs within re_l, with their weights, for the PPE
+            self.lap_idx = self.scratch.get("lap_idx", idx.size, idx.dtype)
+            self.w_lap = self.scratch.get("w_lap", idx.size, np.float64)
+            self.lap_stop = self.scratch.get("lap_stop", n, ptr.dtype)
+            kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair,
+                                   self.re_l, self.lap_idx, self.w_lap, self.lap_stop)
         solved = np.zeros(P.size, np.int8)
         m = self.case["mps"]
         if m["surface_asymmetry"] > 0:
@@ -57,9 +64,11 @@ class Pressure:
     def pressure_system(self, P, ptr, idx, solved):
         """PETSc matrix of -lap p (owned rows), its rhs rho/dt^2 (n* - n0)/n0 and the guess. The ghosts'
         solved must be current."""
-        blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, idx, self.re_l, self.lap_coef, self.col, solved,
-                          self.lap_coef * self.n0_l, *self.row_range, self.scratch,
-                          self.w_pair if self.re_l == self.re_n else None)
+        # the density pass's weights, or its pairs within re_l (pressure_rows)
+        lap_idx, w_lap, stop = (idx, self.w_pair, None) if self.re_l == self.re_n else \
+            (self.lap_idx, self.w_lap, self.lap_stop)
+        blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, lap_idx, self.re_l, self.lap_coef, self.col, solved,
+                          self.lap_coef * self.n0_l, *self.row_range, self.scratch, w_lap, stop=stop)
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
         src = self.case["mps"]["source"]
         if src == "density":

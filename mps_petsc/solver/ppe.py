@@ -52,13 +52,14 @@ def apply_case_options(text, source):
 
 
 def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None,
-             w_pair=None, parts=None):
+             w_pair=None, parts=None, stop=None):
     """The rows of particles `rows` (owned) as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols,
     vals) sorted per row: columns in [lo, hi) (this rank's, local numbering) and the others (global
     numbering). col: every particle's global row (-1 for none). Rows are written in one pass, in
     chunks per numba thread (scratch.close_gaps). With `scratch`, the arrays are reused at the next
     call: destroy the matrix first. `w_pair`: the weights at `re` of the pairs in idx order, when
-    the density pass computed them. `parts`: chunks of rows, one per numba thread unless given."""
+    the density pass computed them. `parts`: chunks of rows, one per numba thread unless given.
+    `stop`: row i's neighbours end at stop[i] instead of ptr[i + 1] (the pairs within re that kernels.number_density keeps)."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = INT_TYPE
     col = col.astype(it, copy=False)
@@ -68,8 +69,8 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
     blocks = [(get(f"c{b}", base[-1], it), get(f"v{b}", base[-1], np.float64), get(f"n{b}", rows.size, np.int64))
               for b in range(2)]
     (dc, dv, dn), (oc, ov, on) = blocks
-    ppe_rows(x, y, kind, rows, ptr, idx, re, coef, col, solved, DIAGONAL_SHIFT, dirichlet_diag,
-             lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
+    ppe_rows(x, y, kind, rows, ptr, ptr[1:] if stop is None else stop, idx, re, coef, col, solved, DIAGONAL_SHIFT,
+             dirichlet_diag, lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
     out = []
     for cols, vals, count in blocks:
         indptr = np.zeros(rows.size + 1, it)
@@ -111,9 +112,10 @@ class PressureSolver:
                 pc.setFromOptions()   # hypre reads its options here; a flag the user gave stays theirs
         return ksp
 
-    def new_layout(self):
-        """The rows were renumbered (a halo build puts the particles in cell order): an old
-        preconditioner would act on other particles' rows, so the next solve builds a new one."""
+    def build_afresh(self):
+        """The next solve builds a new preconditioner: the rows were renumbered (a halo build puts
+        the particles in cell order; an old one would act on other particles' rows), or a checkpoint
+        was written (a run restarted from it builds a new one, and the run goes on as it will)."""
         self._age = 0
 
     def describe(self):

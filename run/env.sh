@@ -8,7 +8,11 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # the sources: numba checks only the cached function's own file, so a kernel that inlines a function
 # from another file (weights.weight) would keep the old one after that file changed
 SOURCES="$(find "$ROOT/mps_petsc" -name '*.py' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
-export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$ROOT/.cache/numba/$SOURCES}"
+if [ -z "${NUMBA_CACHE_DIR:-}" ]; then
+  export NUMBA_CACHE_DIR="$ROOT/.cache/numba/$SOURCES"
+  # the caches of earlier states of the sources go (a few MB each)
+  find "$ROOT/.cache/numba" -mindepth 1 -maxdepth 1 ! -name "$SOURCES" -exec rm -rf {} + 2>/dev/null || true
+fi
 # one thread per MPI rank: BLAS/OpenMP threads would fight over the same cores
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"
 VENV="$ROOT/.venv"

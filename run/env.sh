@@ -10,8 +10,9 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 SOURCES="$(find "$ROOT/mps_petsc" -name '*.py' -print0 | sort -z | xargs -0 cat | sha1sum | cut -c1-12)"
 if [ -z "${NUMBA_CACHE_DIR:-}" ]; then
   export NUMBA_CACHE_DIR="$ROOT/.cache/numba/$SOURCES"
-  # the caches of earlier states of the sources go (a few MB each)
-  find "$ROOT/.cache/numba" -mindepth 1 -maxdepth 1 ! -name "$SOURCES" -exec rm -rf {} + 2>/dev/null || true
+  # the caches of earlier states of the sources go (a few MB each) once an hour old: a run loads its
+  # kernels at its start, so one still going on an older state has no use for its folder by then
+  find "$ROOT/.cache/numba" -mindepth 1 -maxdepth 1 ! -name "$SOURCES" -mmin +60 -exec rm -rf {} + 2>/dev/null || true
 fi
 # one thread per MPI rank: BLAS/OpenMP threads would fight over the same cores
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}"

@@ -339,6 +339,21 @@ def test_a_checkpoint_from_before_a_new_key_continues_when_the_key_is_at_its_def
     assert r.returncode == 2 and "(collision.min_separation = 0.5 there, 0.3 here)" in r.stderr, r.stderr
 
 
+def test_a_checkpoint_without_a_particle_field_is_refused_on_every_rank(DAM, halves, tmp_path):
+    """A checkpoint of a version with fewer particle fields (here one deleted): a one-line refusal
+    naming the field and the file, exit 2, the folder untouched, on 2 ranks: rank 0 used to raise
+    inside restore while rank 1 waited in its Scatterv for good."""
+    d = copy(halves[2], tmp_path)
+    with h5py.File(d / "checkpoint.h5", "r+") as f:
+        del f["particles"]["bx"]
+    before = folder_state(d)
+    r = run(DAM, d, "--end-time", END, "--restart", ranks=2)
+    ours = [line for line in r.stderr.splitlines() if line.startswith("error: ")]  # (mpirun adds its own)
+    assert r.returncode == 2 and len(ours) == 1, r.stderr
+    assert "checkpoint.h5: --restart: the checkpoint has no particle field bx" in ours[0]
+    assert folder_state(d) == before
+
+
 def test_restart_needs_a_checkpoint(DAM, tmp_path):
     r = run(DAM, tmp_path / "empty", "--restart")
     assert r.returncode == 2 and "no checkpoint.h5" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -89,6 +89,14 @@ def read_header(out):
             a = f.attrs
             if a.get("format") != FORMAT:
                 raise ValueError(f"{path}: --restart: checkpoint format {a.get('format')}, this program reads {FORMAT}")
+            # every particle field, of one length: restore reads them on rank 0 inside collective calls
+            g = f["particles"]
+            missing = [k for k in FIELDS if k not in g]
+            if missing:
+                raise ValueError(f"{path}: --restart: the checkpoint has no particle field "
+                                 f"{', '.join(missing)} (written by another version of mps_petsc?)")
+            if len({g[k].shape for k in FIELDS}) != 1:
+                raise ValueError(f"{path}: --restart: its particle fields differ in length")
             return {"t": float(a["t"]), "step_no": int(a["step_no"]), "dt": float(a["dt"]),
                     "ranks": int(a["ranks"]), "case": json.loads(a["case"]), "case_hash": str(a["case_hash"]),
                     "sim": json.loads(a["sim"]), "loop": json.loads(a["loop"])}
@@ -226,8 +234,8 @@ def restore(out, sim, header):
     sim.collision_dv = np.array(s.get("collision_dv", [0.0] * 5) if rank == 0 else [0.0] * 5, float)
     sim.wall_return_sums = np.array(s.get("wall_returns", [0.0] * 3) if rank == 0 else [0.0] * 3, float)
     sim.close_pair_sums = np.array(s.get("close_pairs", [0.0] * 2) if rank == 0 else [0.0] * 2, float)
-    # the fresh KSP builds its preconditioner at the first solve: a run with solver.pc_reuse > 1
-    # continues within the solver tolerance, not bit for bit
+    # the fresh KSP builds its preconditioner at the first solve, as the run that wrote the checkpoint
+    # did after it (output/keeper.py): a run with solver.pc_reuse > 1 goes on bit for bit too
     sim.viscous_current = True  # ax, ay are particle fields, stored with the rest
     if same:
         sim.imbalance, sim.max_imbalance, sim.counts_at_start = s["imbalance"], s["max_imbalance"], s["counts_at_start"]

@@ -14,7 +14,7 @@ from .weights import dist, weight
 def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0, idx_in=None, w_in=None, stop=None):
     """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall).
     w_pair[k] keeps w of pair k (idx order): the PPE and the gradient at these positions reuse it.
-    With idx_in: the pairs within re_in < re (the Laplacian's radius) and their weights there, in
+    With idx_in: the pairs within re_in (the Laplacian's radius, when not re) and their weights there, in
     each row's own room of the list, row i's in idx_in[ptr[i]:stop[i]] (same order), so that the
     PPE loops over its own neighbours only. That write is unconditional and its count steps by the
     test: no branch on the distance."""

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import FLUME_CASE, FLUME_SET, mps_flume
 from mps_petsc.case.load import load_case
-from mps_petsc.mps.wall import penetration
+from mps_petsc.measure.probes import in_basin
 from mps_petsc.output.probes import ProbeWriter, read_probes
 from mps_petsc.particles import FLUID, WALL
 from mps_petsc.scene.build import make_scene
@@ -61,10 +61,9 @@ def test_an_overtopping_wave_finishes_and_the_basin_holds_its_water(overtopped):
     # the water is all there, to the particle: in the flume, on the wall's crest or in the basin (behind
     # the wall, below its crest: water riding the crest's back edge may still fall back to the sea)
     assert fluid.sum() == s["particles_by_kind"]["fluid"]
-    behind = x > scene.basin_start - penetration.DEPTH * scene.l0        # held on the back face at 0.5 l0 from its particles
-    in_basin = int(np.count_nonzero(fluid & behind & (y < scene.n_wall_top * scene.l0)))
+    held = int(np.count_nonzero(in_basin(x, y, kind, scene)))     # the probe's own rule, on the snapshot
     k = int(np.argmin(np.abs(d["time"] - t)))
-    assert d["time"][k] == pytest.approx(t) and in_basin == round(v[k] / 0.1 ** 2)
+    assert d["time"][k] == pytest.approx(t) and held == round(v[k] / scene.l0 ** 2)
 
 
 def test_the_probe_record_cuts_and_refuses_a_mismatch_with_its_overtopping(tmp_path):

@@ -169,7 +169,8 @@ def test_restart_with_pc_reuse_repeats_the_run_from_an_interval_checkpoint(DAM, 
     stops at HALF by --end-time and its final checkpoint is where the whole run wrote one. Only
     halo builds and checkpoints rebuild here (a reuse cycle of a few solves could end at the
     checkpoint by chance); without the rebuild the runs differ by 6e-13."""
-    reuse = ["--set", "solver.pc_reuse=1000", "--set", "solver.pc_rebuild_growth=100", "--set", f"output.checkpoint_interval={HALF}"]
+    reuse = ["--set", "solver.pc_reuse=1000", "--set", "solver.pc_rebuild_growth=100",
+             "--set", f"output.checkpoint_interval={HALF}"]
     whole, d = tmp_path / "whole", tmp_path / "halves"
     ok(run(DAM, whole, "--end-time", END, *reuse, ranks=1))
     ok(run(DAM, d, "--end-time", HALF, *reuse, ranks=1))

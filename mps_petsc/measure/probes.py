@@ -81,6 +81,16 @@ def surface_level(ys, bed, l0):
     return level
 
 
+
+def in_basin(x, y, kind, scene):
+    """The fluid particles the basin behind the wall holds: below the wall's crest (water riding the
+    crest or splashing above it is not in yet, and may still fall back to the sea) and behind the
+    wall's back face less a quarter l0: collision.wall_separation holds water that runs back against
+    that face at 0.5 l0 from its particles, i.e. on the face itself (the wall guard returns centres
+    deeper than penetration.DEPTH)."""
+    return ((kind == FLUID) & (x > scene.basin_start - penetration.DEPTH * scene.l0)
+            & (y < scene.n_wall_top * scene.l0))
+
 class Probes:
     def __init__(self, case, scene, comm):
         pr = case["probes"]
@@ -99,13 +109,8 @@ class Probes:
         self.still_water = scene.still_water
         self.front = bool(pr["front"])
         self.wall_force = WallForce(scene, comm) if pr.get("wall_force") else None
+        self.scene = scene
         self.basin_start = scene.basin_start   # None: no basin, nothing to count
-        # the water the basin holds: below the wall's crest (water riding the crest or splashing above
-        # it is not in yet, and may still fall back to the sea) and behind the wall's back face, less a
-        # quarter l0: collision.wall_separation holds water that runs back against that face at 0.5 l0
-        # from its particles, i.e. on the face itself (the wall guard returns centres deeper than DEPTH)
-        if self.basin_start is not None:
-            self.basin_top, self.basin_face = scene.n_wall_top * scene.l0, scene.basin_start - penetration.DEPTH * scene.l0
         # wall sensors: a face of the given diameter on the wall the point lies on
         self.sensor = np.array([q.get("diameter", 0.0) > 0 for q in pr["pressure"]])
         x0, x1 = scene.box[0], scene.box[1]
@@ -126,7 +131,7 @@ class Probes:
             sensor_sums(x, y, parts.p[:n], kind, n, self.px, self.py, self.half, self.vertical, self.l0, face)
             sums[:, :m][:, self.sensor] = face[:, self.sensor]
         if self.basin_start is not None:
-            sums[0, m] = np.count_nonzero((kind == FLUID) & (x > self.basin_face) & (y < self.basin_top))
+            sums[0, m] = np.count_nonzero(in_basin(x, y, kind, self.scene))
         total = reduce_sum_to_root(self.comm, sums)
         basin = None
         if total is not None:

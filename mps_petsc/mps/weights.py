@@ -11,7 +11,7 @@ def weight(r, re):
     """w(r) = re/r - 1 for 0 < r <= re, else 0. Past re, a = re/r - 1 <= 0, and (a + |a|)/2 is 0
     there and a (exactly) inside, with no branch: a neighbour list at a larger radius puts pairs on
     both sides of re in no order, and a branch on r > re (numba keeps `if` and `max` as branches)
-    mispredicts on every other one, 2.5 times the time of a kernel at 3.1 l0 over the 4 l0 list."""
+    mispredicts on them (docs/performance.md, "The radii")."""
     if r <= 0.0:
         return 0.0
     a = re / r - 1.0

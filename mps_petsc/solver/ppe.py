@@ -59,7 +59,8 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
     chunks per numba thread (scratch.close_gaps). With `scratch`, the arrays are reused at the next
     call: destroy the matrix first. `w_pair`: the weights at `re` of the pairs in idx order, when
     the density pass computed them. `parts`: chunks of rows, one per numba thread unless given.
-    `stop`: row i's neighbours end at stop[i] instead of ptr[i + 1] (the pairs within re that kernels.number_density keeps)."""
+    `stop`: row i's neighbours end at stop[i] instead of ptr[i + 1] (the pairs within re that
+    kernels.number_density keeps)."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = INT_TYPE
     col = col.astype(it, copy=False)

@@ -19,6 +19,12 @@ RUNS = {
     "fluid_in_one_slab": ["dam_break.toml", "--set", "particles.l0=0.01", "--end-time", "0.05",
                           "--set", "scene.column_width=0.04", "--set", "scene.column_height=0.08",
                           "--set", "scene.wall_height=0.3", "--set", "scene.tank_width=1.0"],
+    # the scan-region surface, air over the near-surface rows, their deficit left out and the mixed
+    # source with the renormalised divergence: every one reads the ghosts' surface flags
+    "near_surface": ["dam_break.toml", "--set", "particles.l0=0.0146", "--end-time", "0.05",
+                     "--set", "mps.surface_scan=1.33", "--set", "mps.surface_air=true",
+                     "--set", "mps.surface_deficit=false", "--set", "mps.source=mixed",
+                     "--set", "mps.divergence=corrected"],
 }
 
 

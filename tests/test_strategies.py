@@ -12,8 +12,11 @@ from mps_petsc.measure.sensors import sensor_sums
 from mps_petsc.mps import kernels, weights
 from mps_petsc.mps.neighbors import neighbor_list
 from mps_petsc.mps.source import hs, mixed
+from mps_petsc.mps.source import density as density_source
+from mps_petsc.mps.surface import air as surface_air, scan as surface_scan
 from mps_petsc.mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from mps_petsc.particles import FLUID, WALL
+from mps_petsc.solver.ppe import assemble
 
 L0 = 0.02
 
@@ -60,12 +63,14 @@ def test_mixed_source_compression_gives_pressure_and_rest_none():
     # a uniform squeeze u = -c r at the lattice's own density: -lap p = (rho/dt) 2c, no density part
     c = 0.5
     mixed.divergence(x, y, -c * x, -c * y, x.size, ptr, idx, re, n0, rows, div)
-    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess)
+    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess,
+                       np.zeros(0, np.int8))
     k = inner(x, y, re)
     np.testing.assert_allclose(rhs[k], rho / dt * 2 * c, rtol=1e-10)
     # a Dirichlet row has no source whatever the flow
     solved[k[0]] = 0
-    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess)
+    mixed.mixed_source(rows, kind, solved, np.full(x.size, n0), n0, div, rho, dt, 0.05, np.zeros(x.size), rhs, guess,
+                       np.zeros(0, np.int8))
     assert rhs[k[0]] == 0.0
 
 
@@ -129,12 +134,19 @@ def settled_column(cols=12, rows=10):
     return x, y, kind
 
 
-def surface_rows(rule):
+def surface_rows(rule, drop=0.0):
+    """(p = 0 rows of the middle column, their heights) of the settled column with its top row
+    lowered by `drop` l0."""
     x, y, kind = settled_column()
+    y[(kind == FLUID) & (y == y[kind == FLUID].max())] -= drop * L0
     ptr, idx = neighbor_list(x, y, x.size, 4.0 * L0)
     n = x.size
     nd, wet, solved = np.empty(n), np.empty(n, np.int8), np.zeros(n, np.int8)
-    if rule == "density 4 l0":
+    if rule == "scan 1.33 l0":
+        n0, _ = weights.lattice_constants(4.0, L0)
+        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+        surface_scan.unknowns(x, y, kind, nd, wet, 0.97 * n0, n, ptr, idx, 4.0 * L0, 1.33 * L0, solved)
+    elif rule == "density 4 l0":
         n0, _ = weights.lattice_constants(4.0, L0)
         kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
         surface_density.unknowns(kind, nd, wet, 0.97 * n0, n, solved)
@@ -157,12 +169,97 @@ def surface_rows(rule):
     return int(np.sum(solved[mid] == 0)), y[mid][solved[mid] == 0]
 
 
-@pytest.mark.parametrize("rule", ["count 2.1 l0", "asymmetry 2.1 l0"])
+@pytest.mark.parametrize("rule", ["count 2.1 l0", "asymmetry 2.1 l0", "scan 1.33 l0"])
 def test_settled_water_has_one_dirichlet_row(rule):
     count, ys = surface_rows(rule)
     assert count == 1 and ys[0] == pytest.approx(9.5 * L0)
     # the seed's rule at 4 l0 puts three rows at p = 0 (what this strategy is for)
     assert surface_rows("density 4 l0")[0] == 3
+
+
+@pytest.mark.parametrize("drop", [0.5, 0.8])
+def test_scan_rule_keeps_a_fallen_top_row_dirichlet(drop):
+    """A top row fallen onto the one below (0.5 l0: n = 0.88 n0 at 4 l0; 0.8 l0: 1.33 n0) still has
+    air above it: the scan region keeps it the one p = 0 row, where the asymmetry rule solves it and
+    the column has no Dirichlet row left."""
+    count, ys = surface_rows("scan 1.33 l0", drop)
+    assert count == 1 and ys[0] == pytest.approx((9.5 - drop) * L0)
+    assert surface_rows("asymmetry 2.1 l0", drop)[0] == 0
+
+
+def test_scan_rule_keeps_disordered_water_solved_and_flags_its_edge():
+    """The block jittered by 0.1 l0 of the asymmetry test below, at 4 l0: inside all solved (to 1.5
+    l0 from its edges, where the density test at 4 l0 flags three rows), the top row p = 0."""
+    x, y = lattice(20, 20, jitter=0.1, seed=3)
+    n = x.size
+    kind = np.full(n, FLUID, np.int8)
+    ptr, idx = neighbor_list(x, y, n, 4.0 * L0)
+    n0, _ = weights.lattice_constants(4.0, L0)
+    nd, wet, solved = np.empty(n), np.zeros(n, np.int8), np.zeros(n, np.int8)
+    kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+    surface_scan.unknowns(x, y, kind, nd, wet, 0.97 * n0, n, ptr, idx, 4.0 * L0, 1.33 * L0, solved)
+    assert solved[inner(x, y, 1.5 * L0)].all()
+    top = np.flatnonzero(np.abs(y - 19.5 * L0) < 0.25 * L0 + 1e-12)
+    assert np.mean(solved[top] == 0) > 0.9
+    lone = np.zeros(1, np.int8)      # a drop with no neighbour is surface
+    surface_scan.unknowns(np.zeros(1), np.zeros(1), np.zeros(1, np.int8), np.zeros(1), np.zeros(1, np.int8),
+                          0.97 * n0, 1, np.zeros(2, np.int64), np.zeros(0, np.int64), 4.0 * L0, 1.33 * L0, lone)
+    assert lone[0] == 0
+
+
+def test_air_puts_the_hydrostatic_field_nearly_in_balance_under_the_surface():
+    """-lap p of p = rho g (y_s - y) (y_s half a spacing over the top row, which is p = 0) on the
+    settled column: zero in full water; in the three rows under the top row the neighbours missing
+    above act as p_j = p_i and the residual is large, with them as air at p = 0 it is under half."""
+    x, y, kind = settled_column()
+    n = x.size
+    ptr, idx = neighbor_list(x, y, n, 4.0 * L0)
+    n0, lam = weights.lattice_constants(4.0, L0)
+    nd, wet, solved = np.empty(n), np.empty(n, np.int8), np.zeros(n, np.int8)
+    kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
+    surface_scan.unknowns(x, y, kind, nd, wet, 0.97 * n0, n, ptr, idx, 4.0 * L0, 1.33 * L0, solved)
+    rows = np.flatnonzero(kind != 2)
+    col = np.full(n, -1, np.int64)
+    col[rows] = np.arange(rows.size)
+    near, air = np.empty(rows.size, np.int8), np.empty(rows.size)
+    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 4.0 * L0, 4.0 * L0, n0, near, air)
+    top = y[kind == FLUID].max()
+    p = 1000.0 * 9.81 * (top + 0.5 * L0 - y[rows])
+    coef = 4.0 / (lam * n0)
+    mid = np.abs(x[rows] - 6.5 * L0) < 1e-9
+    res = {}
+    for label, a in (("missing", None), ("air", air)):
+        (indptr, cols, vals), _ = assemble(x, y, kind, rows, ptr, idx, 4.0 * L0, coef, col, solved, coef * n0,
+                                           0, rows.size, air=a)
+        ap = np.add.reduceat(vals * p[cols], indptr[:-1])
+        res[label] = {round(yy / L0 - 0.5): abs(v) for yy, v, m in zip(y[rows], ap, mid) if m}
+    scale = 1000.0 * 9.81 * L0 * coef * n0      # rho g l0 over the whole neighbourhood
+    assert res["air"][4] < 1e-6 * scale and res["air"][5] < 1e-6 * scale   # full neighbourhoods
+    under = [8, 7, 6]
+    assert sum(res["air"][r] for r in under) < 0.5 * sum(res["missing"][r] for r in under)
+    assert res["missing"][8] > 0.1 * scale
+    assert np.all(near[mid] == (y[rows][mid] > top - 4.0 * L0))    # rows within 4 l0 of the p = 0 row
+
+
+def test_density_source_near_the_surface_counts_only_compression():
+    rows, kind, solved = np.arange(3), np.zeros(3, np.int8), np.ones(3, np.int8)
+    nd, rhs, guess = np.array([0.9, 0.9, 1.1]), np.empty(3), np.empty(3)
+    density_source.ppe_source(rows, kind, solved, nd, 1.0, 2.0, np.zeros(3), rhs, guess, np.array([1, 0, 1], np.int8))
+    np.testing.assert_allclose(rhs, [0.0, -0.2, 0.2])
+
+
+def test_corrected_divergence_is_exact_for_a_linear_field_up_to_the_surface():
+    """Jittered block, 4 l0: the plain form reads the linear field's divergence 0.8 off in the rows
+    the block's edge cuts; the renormalised form is exact in every row."""
+    x, y = lattice(20, 20, jitter=0.1, seed=3)
+    ptr, idx = neighbor_list(x, y, x.size, 4.0 * L0)
+    n0, _ = weights.lattice_constants(4.0, L0)
+    rows, plain, corrected = np.arange(x.size), np.empty(x.size), np.empty(x.size)
+    u, v = 0.7 * x + 0.3 * y, -0.4 * x - 1.9 * y
+    mixed.divergence(x, y, u, v, x.size, ptr, idx, 4.0 * L0, n0, rows, plain)
+    mixed.corrected_divergence(x, y, u, v, x.size, ptr, idx, 4.0 * L0, n0, rows, corrected)
+    np.testing.assert_allclose(corrected, -1.2, atol=1e-9)
+    assert np.abs(plain + 1.2).max() > 0.3
 
 
 def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
@@ -194,6 +291,9 @@ def test_asymmetry_rule_keeps_disordered_water_solved_and_flags_its_edge():
 @pytest.mark.parametrize("sets, key", [
     (["mps.surface_radius=4.5"], "mps.surface_radius"),          # beyond the neighbour search
     (["mps.surface_asymmetry=0.6", "mps.count_ratio=0.85"], "mps.surface_asymmetry"),
+    (["mps.surface_scan=1.33", "mps.surface_asymmetry=0.6"], "mps.surface_scan"),
+    (["mps.surface_scan=2.1"], "mps.surface_scan"),                # the region reaches 2 h > 4 l0
+    (["mps.surface_deficit=false", "mps.source=hs"], "mps.surface_deficit"),
 ])
 def test_surface_rule_keys_that_cannot_work_are_refused(sets, key):
     with pytest.raises(CaseError, match=key.replace(".", r"\.")):

@@ -126,6 +126,16 @@ def _surface_rule_fits(case):
     if m["surface_asymmetry"] > 0 and m["count_ratio"] > 0:
         fail("mps.surface_asymmetry", "set either it or mps.count_ratio (the surface's second criterion), "
                                        "not both")
+    if m["surface_scan"] > 0:
+        if m["surface_asymmetry"] > 0 or m["count_ratio"] > 0 or m["surface_radius"] > 0:
+            fail("mps.surface_scan", "is a surface rule of its own (at mps.re_density): leave "
+                                     "mps.surface_asymmetry, mps.count_ratio and mps.surface_radius unset")
+        if 2 * m["surface_scan"] > reach:
+            fail("mps.surface_scan", f"must be <= half the neighbour search's radius ({reach / 2:g} l0: the "
+                                     f"scan region reaches 2 h), got {m['surface_scan']!r}")
+    if not m["surface_deficit"] and m["source"] not in ("density", "mixed"):
+        fail("mps.surface_deficit", f"false needs a density part in the source (mps.source = \"density\" "
+                                    f"or \"mixed\"), not {m['source']!r}")
 
 
 CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _basin_holds_water, _enough_particles, _end_after_dt,

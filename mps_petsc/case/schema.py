@@ -80,11 +80,22 @@ SCHEMA = {
         # (surface_asymmetry > 0) and its neighbours' asymmetry over that of a flat surface above
         # surface_asymmetry, or n < 0.8 n0 (spray); mps/surface/asymmetry.py
         "surface_asymmetry": Key(float, 0.0, Range("[0, 2)")),
+        # (surface_scan > 0) instead: n < beta n0 and no neighbour in the scan region of Marrone et
+        # al. (2010) of this size h (l0) on the particle's outer side; mps/surface/scan.py
+        "surface_scan":   Key(float, 0.0, Range("[0, 2]")),
+        # false: a row with a free-surface particle within re_density counts only compression in
+        # the density source (its deficit is the air side, not expansion)
+        "surface_deficit": Key(bool, True),
+        # true: such a row's missing neighbourhood is air at p = 0 in the Laplacian (adds to its diagonal)
+        "surface_air":    Key(bool, False),
         # Fickian particle shifting's coefficient A (D = A l0 |u| dt; 0: off); mps/shifting/fickian.py
         "shifting":       Key(float, 0.0, Range("[0, 10]")),
         # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)
         "source":         Key(str, schemes.default("mps.source"), OneOf("density", "mixed", "hs", "hs_ecs")),
         "source_gamma":   Key(float, 0.01, Range("(0, 1]")),
+        # the mixed source's velocity divergence: the plain MPS form or renormalised (exact for a
+        # linear field also where the free surface cuts the neighbourhood); mps/source/mixed.py
+        "divergence":     Key(str, "plain", OneOf("plain", "corrected")),
         # the density source's relaxation coefficient (MPS-Basic uses 0.2); 1: the seed's
         "relaxation":     Key(float, schemes.default("mps.relaxation"), Range("(0, 1]")),
         # a wall row's source: as an interior row's ("full"), or scaled to the share of its

@@ -9,7 +9,7 @@ from .weights import dist, weight
 
 @njit(cache=True, parallel=True)
 def ppe_rows(x, y, kind, rows, ptr, stop, idx, re, coef, col, solved, shift, dirichlet_diag, lo, hi, bounds, base,
-             dcols, dvals, dcount, ocols, ovals, ocount, w_pair):
+             dcols, dvals, dcount, ocols, ovals, ocount, w_pair, air):
     """Rows of -lap p = rhs, split as PETSc's MPIAIJ wants them: columns this rank owns, [lo, hi),
     in local numbering (dcols), the others in global numbering (ocols), each part sorted. Row r is
     particle rows[r], with dcount[r] and ocount[r] entries; the rows of chunk c (bounds[c] to
@@ -20,7 +20,8 @@ def ppe_rows(x, y, kind, rows, ptr, stop, idx, re, coef, col, solved, shift, dir
     free-surface row is the Dirichlet row p_i = 0 (diagonal only), so the matrix stays symmetric
     and the same size from step to step; `shift` (relative) keeps a cluster without any p = 0
     neighbour non-singular. Row i's neighbours are idx[ptr[i]:stop[i]]; w_pair: their weights at
-    radius re if the density pass computed them (kernels.number_density), else empty.
+    radius re if the density pass computed them (kernels.number_density), else empty. air: per row,
+    the weight of its neighbourhood that is air (p = 0 there: it adds to the diagonal), or empty.
     """
     reuse = w_pair.size > 0
     for c in prange(bounds.size - 1):
@@ -63,6 +64,8 @@ def ppe_rows(x, y, kind, rows, ptr, stop, idx, re, coef, col, solved, shift, dir
                             ocols[ao + mo] = cj
                             ovals[ao + mo] = -coef * w
                             mo += 1
+            if air.size > 0 and solved[i]:
+                diag += coef * air[r]
             if not d_sorted:
                 below = 0
                 _sort_row(dcols, dvals, ad + 1, ad + md)

@@ -5,6 +5,7 @@ import numpy as np
 
 from ..mps import kernels
 from ..mps.source import density as density_source, hs, mixed
+from ..mps.surface import air as surface_air, scan as surface_scan
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import support
 from ..particles import DUMMY
@@ -45,7 +46,10 @@ class Pressure:
                                    self.re_l, self.lap_idx, self.w_lap, self.lap_stop)
         solved = np.zeros(P.size, np.int8)
         m = self.case["mps"]
-        if m["surface_asymmetry"] > 0:
+        if m["surface_scan"] > 0:
+            surface_scan.unknowns(P.x, P.y, P.kind, P.n, wet, self.beta * self.n0, n, ptr, idx, self.re_n,
+                                  m["surface_scan"] * self.l0, solved)
+        elif m["surface_asymmetry"] > 0:
             ns = self.scratch.get("n_surface", n, np.float64)
             asym = self.scratch.get("asym_surface", n, np.float64)
             surface_asymmetry.density_asymmetry(P.x, P.y, n, ptr, idx, self.re_s, self.n0_s, ns, asym,
@@ -67,18 +71,28 @@ class Pressure:
         # the density pass's weights, or its pairs within re_l (pressure_rows)
         lap_idx, w_lap, stop = (idx, self.w_pair, None) if self.re_l == self.re_n else \
             (self.lap_idx, self.w_lap, self.lap_stop)
+        m = self.case["mps"]
+        near, air = np.zeros(0, np.int8), None
+        if not m["surface_deficit"] or m["surface_air"]:
+            near = self.scratch.get("near_surface", self.rows.size, np.int8)
+            air = self.scratch.get("air", self.rows.size, np.float64)
+            surface_air.near_surface(P.x, P.y, self.rows, P.kind, solved, ptr, idx, self.re_n, self.re_l,
+                                     self.n0_l, near, air)
+            near = near if not m["surface_deficit"] else np.zeros(0, np.int8)
+            air = air if m["surface_air"] else None
         blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, lap_idx, self.re_l, self.lap_coef, self.col, solved,
-                          self.lap_coef * self.n0_l, *self.row_range, self.scratch, w_lap, stop=stop)
+                          self.lap_coef * self.n0_l, *self.row_range, self.scratch, w_lap, stop=stop, air=air)
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
         src = self.case["mps"]["source"]
         if src == "density":
             density_source.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
-                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess)
+                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess, near)
         elif src == "mixed":
             div = self.scratch.get("div", self.rows.size, np.float64)
-            mixed.divergence(P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
+            (mixed.corrected_divergence if m["divergence"] == "corrected" else mixed.divergence)(
+                P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
             mixed.mixed_source(self.rows, P.kind, solved, P.n, self.n0, div, self.rho, self.dt,
-                                    self.case["mps"]["source_gamma"], P.p, rhs, guess)
+                                    self.case["mps"]["source_gamma"], P.p, rhs, guess, near)
         else:
             hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
                                  self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)

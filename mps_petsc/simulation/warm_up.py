@@ -12,6 +12,7 @@ from ..mps.gradient import pressure as gradient
 from ..mps.neighbors import neighbor_list
 from ..mps.shifting import fickian
 from ..mps.source import density as density_source, hs, mixed
+from ..mps.surface import air as surface_air, scan as surface_scan
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import dummy, penetration, support
 from ..solver.ppe import INT_TYPE, assemble
@@ -47,7 +48,7 @@ def warm_up():
     lap_idx, w_lap, stop = np.empty_like(idx), np.empty(idx.size), np.empty(n, ptr.dtype)
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair, 0.15, lap_idx, w_lap, stop)
     assemble(x, y, kind, rows, ptr, lap_idx, 0.15, 1.0, col, solved, 1.0, 0, n // 2, None, w_lap, stop=stop)
-    density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n))
+    density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n), np.zeros(0, np.int8))
     health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
     dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
@@ -57,7 +58,9 @@ def warm_up():
     fickian.apply(x.copy(), y.copy(), u.copy(), v.copy(), n, shift)
     rows_div = np.empty(n)
     mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
-    mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n))
+    mixed.corrected_divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
+    mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n),
+                       np.zeros(0, np.int8))
     hs.hs_source(x, y, u, v, kind, rows, solved, ptr, idx, 0.21, nd, 1.0, 1000.0, 1e-3, True, p, np.empty(n), np.empty(n))
     cnt = np.zeros(n, np.int64)
     surface_count.surface_density(x, y, kind, n, ptr, idx, 0.21, nd, cnt)
@@ -66,6 +69,9 @@ def warm_up():
     surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym, w_pair)
     surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym, np.zeros(0))
     surface_asymmetry.unknowns(kind, nd, asym, wet, 1.0, 0.97, 0.5, n, solved)
+    surface_scan.unknowns(x, y, kind, nd, wet, 0.97, n, ptr, idx, 0.21, 0.1, solved)
+    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 0.21, 0.15, 1.0, np.empty(n, np.int8), np.empty(n))
+    assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair, air=np.zeros(n))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n), np.zeros(0))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.21, np.ones(n), w_pair)
     kernels.correct(x, y, u, v, kind, gx, gy, n, 1e-3, 1000.0)

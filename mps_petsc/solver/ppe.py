@@ -52,7 +52,7 @@ def apply_case_options(text, source):
 
 
 def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, lo=0, hi=None, scratch=None,
-             w_pair=None, parts=None, stop=None):
+             w_pair=None, parts=None, stop=None, air=None):
     """The rows of particles `rows` (owned) as PETSc's two MPIAIJ blocks, each a CSR (indptr, cols,
     vals) sorted per row: columns in [lo, hi) (this rank's, local numbering) and the others (global
     numbering). col: every particle's global row (-1 for none). Rows are written in one pass, in
@@ -60,7 +60,8 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
     call: destroy the matrix first. `w_pair`: the weights at `re` of the pairs in idx order, when
     the density pass computed them. `parts`: chunks of rows, one per numba thread unless given.
     `stop`: row i's neighbours end at stop[i] instead of ptr[i + 1] (the pairs within re that
-    kernels.number_density keeps)."""
+    kernels.number_density keeps). `air`: per row, the weight of its neighbourhood that is air at
+    p = 0 (added to the diagonal), or None."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     it = INT_TYPE
     col = col.astype(it, copy=False)
@@ -71,7 +72,8 @@ def assemble(x, y, kind, rows, ptr, idx, re, coef, col, solved, dirichlet_diag, 
               for b in range(2)]
     (dc, dv, dn), (oc, ov, on) = blocks
     ppe_rows(x, y, kind, rows, ptr, ptr[1:] if stop is None else stop, idx, re, coef, col, solved, DIAGONAL_SHIFT,
-             dirichlet_diag, lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair)
+             dirichlet_diag, lo, hi, bounds, base, dc, dv, dn, oc, ov, on, np.zeros(0) if w_pair is None else w_pair,
+             np.zeros(0) if air is None else air)
     out = []
     for cols, vals, count in blocks:
         indptr = np.zeros(rows.size + 1, it)

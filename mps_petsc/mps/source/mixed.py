@@ -25,15 +25,50 @@ def divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out):
         out[r] = DIM / n0 * s
 
 
+@njit(cache=True, parallel=True)
+def corrected_divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out):
+    """tr(S M^-1), S = sum_j w (u_j - u_i) r_ij^T / r^2 and M = sum_j w r_ij r_ij^T / r^2: exact for
+    any linear field, also where the neighbourhood is cut by the free surface; the plain form where
+    M is nearly singular (neighbours on a line)."""
+    for r in prange(rows.size):
+        i = rows[r]
+        sxx = sxy = syx = syy = 0.0
+        mxx = mxy = myy = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            rx = x[j] - x[i]
+            ry = y[j] - y[i]
+            r2 = rx * rx + ry * ry
+            w = weight(np.sqrt(r2), re)
+            if w > 0.0:
+                a = w / r2
+                du = u[j] - u[i]
+                dv = v[j] - v[i]
+                sxx += a * du * rx
+                sxy += a * du * ry
+                syx += a * dv * rx
+                syy += a * dv * ry
+                mxx += a * rx * rx
+                mxy += a * rx * ry
+                myy += a * ry * ry
+        det = mxx * myy - mxy * mxy
+        tr = mxx + myy
+        if det > 0.1 * 0.25 * tr * tr:
+            # tr(S M^-1), M^-1 = [[myy, -mxy], [-mxy, mxx]] / det
+            out[r] = (sxx * myy - sxy * mxy - syx * mxy + syy * mxx) / det
+        else:
+            out[r] = DIM / n0 * (sxx + syy)
+
+
 @njit(cache=True)
-def mixed_source(rows, kind, solved, nd, n0, div, rho, dt, gamma, p, rhs, guess):
-    """rhs on solved rows (on walls only compression counts in the density part), 0 on Dirichlet
-    rows; the guess is the last pressure."""
+def mixed_source(rows, kind, solved, nd, n0, div, rho, dt, gamma, p, rhs, guess, near):
+    """rhs on solved rows (on walls, and on rows flagged in `near` when it is not empty, only
+    compression counts in the density part), 0 on Dirichlet rows; the guess is the last pressure."""
     for r in range(rows.size):
         i = rows[r]
         if solved[i]:
             excess = (nd[i] - n0) / n0
-            if kind[i] == WALL:
+            if kind[i] == WALL or (near.size > 0 and near[r] == 1):
                 excess = max(excess, 0.0)
             rhs[r] = -rho / dt * div[r] + gamma * rho / (dt * dt) * excess
             guess[r] = p[i]

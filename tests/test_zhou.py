@@ -3,6 +3,7 @@ two height gauges against the experiment's records (mps_petsc/data/zhou_1999), m
 measures them. (The default pmin scheme's sensor rises 0.44 tau late here: docs/validation.md.)"""
 import os
 
+import numpy as np
 import pytest
 
 from conftest import CASES, REFERENCE, mps_flume
@@ -53,3 +54,25 @@ def test_experiment_figures_match_the_records_description():
     exp = zhou.figures(zhou.experiment(os.path.join(REFERENCE, "zhou_1999"))["p2"])
     assert 0.6 < exp["first_peak"] < 0.72 and 2.8 < exp["first_peak_tau"] < 3.2
     assert 0.52 < exp["plateau"] < 0.56 and 2.6 < exp["rise"] < 2.9
+
+
+def test_samples_of_one_scheme_give_medians_and_ranges():
+    """The experiment's own records, as three runs scaled by 0.8, 1 and 1.2, under one label: one
+    row, with the experiment's plateau as its median and the scaled ones as its range."""
+    data = os.path.join(REFERENCE, "zhou_1999")
+    ref = zhou.experiment(data)
+    tau = np.arange(0.0, 8.0, 0.005)
+    t = tau / np.sqrt(9.81 / zhou.H)
+    rgh = 1000.0 * 9.81 * zhou.H
+
+    def run(scale):
+        return {"time": t, "pressure": {"p2": scale * rgh * np.interp(tau, *ref["p2"])},
+                "eta": {k: zhou.H * np.interp(tau, *ref[k]) for k in ("h1", "h2")}}
+
+    rows = zhou.table([("x", run(s)) for s in (0.8, 1.0, 1.2)] + [("one", run(1.0))], data).splitlines()
+    plateau = zhou.figures(ref["p2"])["plateau"]
+    mine = [r for r in rows if r.startswith("| x |")]
+    assert len(mine) == 1 and mine[0].startswith("| x | 3 |")
+    cells = mine[0].split("|")
+    assert f"{plateau:.3f} (+0%) [{0.8 * plateau:.3f} to {1.2 * plateau:.3f}]" in cells[5]
+    assert [r for r in rows if r.startswith("| one | 1 |")]

@@ -90,19 +90,29 @@ def run_records(probes, g=9.81, rho=1000.0):
 
 
 def table(runs, data):
-    """Markdown rows: the experiment and each run (label, read_probes() dict)."""
+    """Markdown rows: the experiment and each label's runs ((label, read_probes() dict) pairs). Runs
+    that share a label are samples of one scheme (runs that differ only in rounding part after the
+    first impact): their row gives the median and, in brackets, the range of each figure."""
     ref = experiment(data)
     e = figures(ref["p2"])
-    head = ("| record | rise (tau) | first peak (rho g H) | plateau | second peak | h1 MAE (H) | h2 MAE (H) |\n"
-            "|---|---|---|---|---|---|---|")
-    rows = [head, f"| experiment | {e['rise']:.2f} | {e['first_peak']:.3f} at {e['first_peak_tau']:.2f} | "
+    head = ("| record | runs | rise (tau) | first peak (rho g H) | plateau | second peak | h1 MAE (H) | h2 MAE (H) |\n"
+            "|---|---|---|---|---|---|---|---|")
+    rows = [head, f"| experiment | | {e['rise']:.2f} | {e['first_peak']:.3f} at {e['first_peak_tau']:.2f} | "
                   f"{e['plateau']:.3f} | {e['second_peak']:.3f} at {e['second_peak_tau']:.2f} | | |"]
+    groups = {}
     for label, probes in runs:
-        f = figures(*run_records(probes), ref=ref)
-        rows.append(f"| {label} | {f['rise']:.2f} | {f['first_peak']:.3f} at {f['first_peak_tau']:.2f} | "
-                    f"{f['plateau']:.3f} ({f['plateau'] / e['plateau'] - 1:+.0%}) | "
-                    f"{f['second_peak']:.3f} at {f['second_peak_tau']:.2f} | {f.get('h1_mae', float('nan')):.3f} | "
-                    f"{f.get('h2_mae', float('nan')):.3f} |")
+        groups.setdefault(label, []).append(figures(*run_records(probes), ref=ref))
+    for label, fs in groups.items():
+        def cell(key, digits=3, rel=None):
+            v = np.array([f.get(key, np.nan) for f in fs])
+            text = f"{np.median(v):.{digits}f}"
+            if rel is not None:
+                text += f" ({np.median(v) / rel - 1:+.0%})"
+            return text + (f" [{v.min():.{digits}f} to {v.max():.{digits}f}]" if v.size > 1 else "")
+        at = lambda key: f" at {fs[0][key + '_tau']:.2f}" if len(fs) == 1 else ""
+        rows.append(f"| {label} | {len(fs)} | {cell('rise', 2)} | {cell('first_peak')}{at('first_peak')} | "
+                    f"{cell('plateau', rel=e['plateau'])} | {cell('second_peak')}{at('second_peak')} | "
+                    f"{cell('h1_mae')} | {cell('h2_mae')} |")
     return "\n".join(rows)
 
 
@@ -126,7 +136,8 @@ def plot(runs, data, path):
 
 
 def main(argv=None):
-    """python -m mps_petsc.tools.zhou DATA_DIR RUN_DIR[=label] ... [--plot PNG]"""
+    """python -m mps_petsc.tools.zhou DATA_DIR RUN_DIR[=label] ... [--plot PNG]: runs given one label
+    are samples of one scheme (medians and ranges)"""
     ap = argparse.ArgumentParser(prog="python -m mps_petsc.tools.zhou", description=main.__doc__)
     ap.add_argument("data")
     ap.add_argument("runs", nargs="+")

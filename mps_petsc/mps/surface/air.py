@@ -3,9 +3,10 @@ how much of their neighbourhood is air.
 
 The MPS Laplacian sums over the neighbours a particle has, so the air above a row just under the
 surface acts as if it carried that row's own pressure (a zero-gradient condition): with one
-Dirichlet row the pressure under it comes out about one particle's head too high (still water's
-wall load +6 to +9 %). Taking the missing weight n0 - n as air at p = 0, as the space potential
-particles of Tsukamoto et al. (2016) do, puts the p = 0 level back at the surface. The density
+Dirichlet row the pressure under it comes out about one particle's head too high all the way
+down (docs/validation.md, "One Dirichlet row"). Taking the missing weight n0 - n as air at p = 0,
+as the space potential particles of Tsukamoto et al. (2016) do, puts the p = 0 level back at the
+surface. The density
 source's deficit of such a row is its air side, not expansion: the sources count only compression
 there (mps/source/)."""
 import numpy as np

@@ -221,8 +221,11 @@ def test_air_puts_the_hydrostatic_field_nearly_in_balance_under_the_surface():
     rows = np.flatnonzero(kind != 2)
     col = np.full(n, -1, np.int64)
     col[rows] = np.arange(rows.size)
-    near, air = np.empty(rows.size, np.int8), np.empty(rows.size)
-    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 4.0 * L0, 4.0 * L0, n0, near, air)
+    near, air, air2 = np.empty(rows.size, np.int8), np.empty(rows.size), np.empty(rows.size)
+    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 4.0 * L0, 4.0 * L0, n0, np.zeros(0), near, air)
+    # the density pass's n at the same radius gives the same air
+    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 4.0 * L0, 4.0 * L0, n0, nd, near, air2)
+    np.testing.assert_allclose(air2, air, rtol=1e-12, atol=1e-12 * n0)
     top = y[kind == FLUID].max()
     p = 1000.0 * 9.81 * (top + 0.5 * L0 - y[rows])
     coef = 4.0 / (lam * n0)
@@ -257,7 +260,7 @@ def test_corrected_divergence_is_exact_for_a_linear_field_up_to_the_surface():
     rows, plain, corrected = np.arange(x.size), np.empty(x.size), np.empty(x.size)
     u, v = 0.7 * x + 0.3 * y, -0.4 * x - 1.9 * y
     mixed.divergence(x, y, u, v, x.size, ptr, idx, 4.0 * L0, n0, rows, plain)
-    mixed.corrected_divergence(x, y, u, v, x.size, ptr, idx, 4.0 * L0, n0, rows, corrected)
+    mixed.divergence(x, y, u, v, x.size, ptr, idx, 4.0 * L0, n0, rows, corrected, True)
     np.testing.assert_allclose(corrected, -1.2, atol=1e-9)
     assert np.abs(plain + 1.2).max() > 0.3
 

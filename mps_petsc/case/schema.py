@@ -80,8 +80,8 @@ SCHEMA = {
         # (surface_asymmetry > 0) and its neighbours' asymmetry over that of a flat surface above
         # surface_asymmetry, or n < 0.8 n0 (spray); mps/surface/asymmetry.py
         "surface_asymmetry": Key(float, 0.0, Range("[0, 2)")),
-        # (surface_scan > 0) instead: n < beta n0 and no neighbour in the scan region of Marrone et
-        # al. (2010) of this size h (l0) on the particle's outer side; mps/surface/scan.py
+        # (surface_scan > 0) instead: no neighbour in the scan region of Marrone et al. (2010) of
+        # this size h (l0) on the particle's outer side, every fluid particle tested; mps/surface/scan.py
         "surface_scan":   Key(float, 0.0, Range("[0, 2]")),
         # false: a row with a free-surface particle within re_density counts only compression in
         # the density source (its deficit is the air side, not expansion)

@@ -77,22 +77,22 @@ class Pressure:
             near = self.scratch.get("near_surface", self.rows.size, np.int8)
             air = self.scratch.get("air", self.rows.size, np.float64)
             surface_air.near_surface(P.x, P.y, self.rows, P.kind, solved, ptr, idx, self.re_n, self.re_l,
-                                     self.n0_l, near, air)
+                                     self.n0_l, P.n if self.re_l == self.re_n else np.zeros(0), near, air)
             near = near if not m["surface_deficit"] else np.zeros(0, np.int8)
             air = air if m["surface_air"] else None
         blocks = assemble(P.x, P.y, P.kind, self.rows, ptr, lap_idx, self.re_l, self.lap_coef, self.col, solved,
                           self.lap_coef * self.n0_l, *self.row_range, self.scratch, w_lap, stop=stop, air=air)
         rhs, guess = np.empty(self.rows.size), np.empty(self.rows.size)
-        src = self.case["mps"]["source"]
+        src = m["source"]
         if src == "density":
             density_source.ppe_source(self.rows, P.kind, solved, P.n, self.n0,
-                               self.case["mps"]["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess, near)
+                               m["relaxation"] * self.rho / self.dt**2, P.p, rhs, guess, near)
         elif src == "mixed":
             div = self.scratch.get("div", self.rows.size, np.float64)
-            (mixed.corrected_divergence if m["divergence"] == "corrected" else mixed.divergence)(
-                P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div)
+            mixed.divergence(P.x, P.y, P.u, P.v, P.n_owned, ptr, idx, self.re_n, self.n0, self.rows, div,
+                             m["divergence"] == "corrected")
             mixed.mixed_source(self.rows, P.kind, solved, P.n, self.n0, div, self.rho, self.dt,
-                                    self.case["mps"]["source_gamma"], P.p, rhs, guess, near)
+                                    m["source_gamma"], P.p, rhs, guess, near)
         else:
             hs.hs_source(P.x, P.y, P.u, P.v, P.kind, self.rows, solved, ptr, idx, self.re_n, P.n, self.n0,
                                  self.rho, self.dt, src == "hs_ecs", P.p, rhs, guess)

@@ -58,7 +58,7 @@ def warm_up():
     fickian.apply(x.copy(), y.copy(), u.copy(), v.copy(), n, shift)
     rows_div = np.empty(n)
     mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
-    mixed.corrected_divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div)
+    mixed.divergence(x, y, u, v, n, ptr, idx, 0.21, 1.0, rows, rows_div, True)
     mixed.mixed_source(rows, kind, solved, nd, 1.0, rows_div, 1000.0, 1e-3, 0.01, p, np.empty(n), np.empty(n),
                        np.zeros(0, np.int8))
     hs.hs_source(x, y, u, v, kind, rows, solved, ptr, idx, 0.21, nd, 1.0, 1000.0, 1e-3, True, p, np.empty(n), np.empty(n))
@@ -70,7 +70,9 @@ def warm_up():
     surface_asymmetry.density_asymmetry(x, y, n, ptr, idx, 0.21, 1.0, nd, asym, np.zeros(0))
     surface_asymmetry.unknowns(kind, nd, asym, wet, 1.0, 0.97, 0.5, n, solved)
     surface_scan.unknowns(x, y, kind, nd, wet, 0.97, n, ptr, idx, 0.21, 0.1, solved)
-    surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 0.21, 0.15, 1.0, np.empty(n, np.int8), np.empty(n))
+    for nd_air in (nd, np.zeros(0)):
+        surface_air.near_surface(x, y, rows, kind, solved, ptr, idx, 0.21, 0.15, 1.0, nd_air, np.empty(n, np.int8),
+                                 np.empty(n))
     assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair, air=np.zeros(n))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.25, np.ones(n), np.zeros(0))
     support.scale_wall_source(x, y, kind, rows, solved, ptr, idx, 0.21, np.ones(n), w_pair)

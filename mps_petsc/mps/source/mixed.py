@@ -8,32 +8,18 @@ from ...particles import WALL
 
 
 @njit(cache=True, parallel=True)
-def divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out):
-    """<div u>_r = (d/n0) sum_j (u_j - u_i).r_ij w_ij / r_ij^2 of PPE row r (particle rows[r]), over
-    every neighbour within re (walls and dummies carry the wall's velocity)."""
+def divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out, corrected=False):
+    """<div u>_r of PPE row r (particle rows[r]) over every neighbour within re (walls and dummies
+    carry the wall's velocity): the plain form (d/n0) sum_j (u_j - u_i).r_ij w_ij / r_ij^2, or
+    (corrected) tr(S M^-1) with S = sum_j w (u_j - u_i) r_ij^T / r^2 and M = sum_j w r_ij r_ij^T / r^2,
+    exact for any linear field also where the free surface cuts the neighbourhood (the plain form
+    where M is nearly singular: neighbours on a line)."""
     for r in prange(rows.size):
         i = rows[r]
         s = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            rx = x[j] - x[i]
-            ry = y[j] - y[i]
-            r2 = rx * rx + ry * ry
-            w = weight(np.sqrt(r2), re)
-            if w > 0.0:
-                s += ((u[j] - u[i]) * rx + (v[j] - v[i]) * ry) * w / r2
-        out[r] = DIM / n0 * s
-
-
-@njit(cache=True, parallel=True)
-def corrected_divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out):
-    """tr(S M^-1), S = sum_j w (u_j - u_i) r_ij^T / r^2 and M = sum_j w r_ij r_ij^T / r^2: exact for
-    any linear field, also where the neighbourhood is cut by the free surface; the plain form where
-    M is nearly singular (neighbours on a line)."""
-    for r in prange(rows.size):
-        i = rows[r]
-        sxx = sxy = syx = syy = 0.0
+        sxy = syx = 0.0
         mxx = mxy = myy = 0.0
+        sxx = syy = 0.0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             rx = x[j] - x[i]
@@ -41,23 +27,25 @@ def corrected_divergence(x, y, u, v, n_rows, ptr, idx, re, n0, rows, out):
             r2 = rx * rx + ry * ry
             w = weight(np.sqrt(r2), re)
             if w > 0.0:
-                a = w / r2
                 du = u[j] - u[i]
                 dv = v[j] - v[i]
-                sxx += a * du * rx
-                sxy += a * du * ry
-                syx += a * dv * rx
-                syy += a * dv * ry
-                mxx += a * rx * rx
-                mxy += a * rx * ry
-                myy += a * ry * ry
+                s += (du * rx + dv * ry) * w / r2
+                if corrected:
+                    a = w / r2
+                    sxx += a * du * rx
+                    sxy += a * du * ry
+                    syx += a * dv * rx
+                    syy += a * dv * ry
+                    mxx += a * rx * rx
+                    mxy += a * rx * ry
+                    myy += a * ry * ry
         det = mxx * myy - mxy * mxy
         tr = mxx + myy
-        if det > 0.1 * 0.25 * tr * tr:
+        if corrected and det > 0.1 * 0.25 * tr * tr:
             # tr(S M^-1), M^-1 = [[myy, -mxy], [-mxy, mxx]] / det
             out[r] = (sxx * myy - sxy * mxy - syx * mxy + syy * mxx) / det
         else:
-            out[r] = DIM / n0 * (sxx + syy)
+            out[r] = DIM / n0 * s
 
 
 @njit(cache=True)

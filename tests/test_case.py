@@ -123,7 +123,7 @@ def test_defaults_filled_with_their_types(tmp_path):
                                  "restitution": 0.2, "wall_return": True, "min_separation": 0.5,
                                  "wall_separation": 0.5}
     assert case["time"]["courant_max"] == 0.2
-    assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5}
+    assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5, "pc_radius": 0.0}
     assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}
     assert case["probes"] == {"front": False, "wall_force": False, "pressure": [], "gauge": []}
     for section, key, kind in [("physics", "rho", float), ("mps", "beta", float),
@@ -312,3 +312,12 @@ def test_override_switches_scene_kind(tmp_path):
     # the tank keys then no longer belong: the error says why
     e = fails(write(tmp_path, TANK), ["scene.kind=dam_break"])
     assert e.key == "scene.width" and "not a key of scene kind 'dam_break'" in e.why
+
+
+@pytest.mark.parametrize("radius, ok", [(0.0, True), (1.0, False), (1.49, False), (1.5, True), (2.1, True)])
+def test_preconditioner_radius_keeps_the_nearest_couplings(tmp_path, radius, ok):
+    path = write(tmp_path, TANK)
+    if ok:
+        assert load_case(path, [f"solver.pc_radius={radius}"])["solver"]["pc_radius"] == radius
+    else:
+        assert fails(path, [f"solver.pc_radius={radius}"]).key == "solver.pc_radius"

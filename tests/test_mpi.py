@@ -25,6 +25,10 @@ RUNS = {
                      "--set", "mps.surface_scan=1.33", "--set", "mps.surface_air=true",
                      "--set", "mps.surface_deficit=false", "--set", "mps.source=mixed",
                      "--set", "mps.divergence=corrected"],
+    # the preconditioner built on the couplings within 2.1 l0 (solver/sparse_pc.py): its off-rank
+    # block taken from the matrix's before PETSc renumbers it
+    "sparse_preconditioner": ["dam_break.toml", "--set", "particles.l0=0.0146", "--end-time", "0.05",
+                              "--set", "solver.pc_radius=2.1"],
 }
 
 
@@ -70,6 +74,15 @@ def test_parallel_equals_serial(runs, name, ranks):
         assert rel_diff(a[k], b[k]) < 1e-6, k
     # the serial run really moved: the comparison is not between two copies of the initial state
     assert np.abs(a["v"]).max() > 0.05
+
+
+def test_sparse_preconditioner_gives_the_same_answer(runs):
+    """CG solves the whole matrix to the same tolerance whatever the preconditioner is built on."""
+    a, b = last_snapshot(runs["dam_break", 1]), last_snapshot(runs["sparse_preconditioner", 1])
+    for k in ("x", "y", "u", "v", "p"):
+        assert rel_diff(a[k], b[k]) < 1e-6, k
+    assert summary(runs["sparse_preconditioner", 1])["ksp_iterations"]["mean"] > \
+        summary(runs["dam_break", 1])["ksp_iterations"]["mean"]   # it is another preconditioner
 
 
 def summary(d):

@@ -25,7 +25,7 @@ def system():
     P.y[fluid] = P.y[fluid] * 0.99 + rng.normal(0, 0.03 * sim.l0, fluid.sum())
     ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
     solved = sim.pressure_rows(P, ptr, idx)
-    A, rhs, _ = sim.pressure_system(P, ptr, idx, solved)
+    A, rhs, _, _ = sim.pressure_system(P, ptr, idx, solved)
     yield sim, A, rhs, solved[:P.n_owned].astype(bool)
     A.destroy()
 
@@ -251,3 +251,53 @@ def test_boomeramg_defaults_reach_hypre_and_the_users_flags_win(system, tmp_path
         clear()
         for k, v in saved.items():
             opts[k] = v
+
+
+def test_sparsified_preconditioner_keeps_short_couplings_and_row_sums(system):
+    """solver.pc_radius: the preconditioner's matrix keeps A's couplings within the radius exactly,
+    drops the others and lumps them onto the diagonal (row sums as A's), stays symmetric; CG on A
+    preconditioned with it reaches A's tolerance and A's own solution."""
+    from mps_petsc.mps.weights import weight
+    from mps_petsc.solver.ppe import PressureSolver, assemble
+    from mps_petsc.solver.sparse_pc import sparsified
+    sim, A, rhs, solved = system
+    P = sim.parts
+    ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
+    mask = sim.pressure_rows(P, ptr, idx)
+    m = sim.rows.size
+    cut = sim.lap_coef * weight(2.1 * sim.l0, sim.re_l)
+    for lo, hi in ((m // 3, 2 * m // 3), (0, m)):   # a middle rank's rows (both blocks), one rank's
+        blocks = assemble(P.x, P.y, P.kind, sim.rows[lo:hi], ptr, idx, sim.re_l, sim.lap_coef, sim.col, mask,
+                          sim.lap_coef * sim.n0_l, lo, hi)
+        pc = sparsified(blocks, cut, 0.0)
+        assert pc[0][0][-1] + pc[1][0][-1] < 0.5 * (blocks[0][0][-1] + blocks[1][0][-1])  # 2.1 of 4 l0
+        Ad, Pd = (dense(bl[0], lo, m) + dense(bl[1], 0, m) for bl in (blocks, pc))
+        off = np.ones_like(Ad, dtype=bool)
+        off[np.arange(hi - lo), lo + np.arange(hi - lo)] = False
+        strong = off & (-Ad >= cut)
+        assert strong.any() and (off & (Ad < 0) & ~strong).any()
+        np.testing.assert_array_equal(Pd[strong], Ad[strong])
+        assert np.all(Pd[off & ~strong] == 0)
+        np.testing.assert_allclose(Pd.sum(axis=1), Ad.sum(axis=1), rtol=0, atol=1e-12 * np.abs(Ad).max() * 50)
+    np.testing.assert_array_equal(Pd, Pd.T)
+    solver = PressureSolver(sim.comm)
+    A_pc = solver.matrix(pc, sim.m_global)
+    p_ref, its_ref = PressureSolver(sim.comm).solve(A, rhs, np.zeros(rhs.size))
+    p, its = solver.solve(A, rhs, np.zeros(rhs.size), A_pc)
+    A_pc.destroy()
+    b, x, r = A.createVecRight(), A.createVecRight(), A.createVecLeft()
+    b.setArray(rhs)
+    x.setArray(p)
+    A.mult(x, r)
+    r.aypx(-1.0, b)
+    assert r.norm() <= 1e-7 * b.norm() and its < 3 * its_ref
+    np.testing.assert_allclose(p, p_ref, rtol=0, atol=1e-5 * np.abs(p_ref).max())
+
+
+def dense(block, offset, m):
+    """One of assemble()'s CSR blocks as a dense array of m columns, its columns shifted by offset
+    (the diagonal block's are local)."""
+    indptr, cols, vals = block
+    out = np.zeros((indptr.size - 1, m))
+    out[np.repeat(np.arange(indptr.size - 1), np.diff(indptr)), cols + offset] = vals
+    return out

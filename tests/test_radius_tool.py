@@ -30,7 +30,7 @@ def test_nonzeros_per_row_match_the_matrix(re):
     P = sim.parts
     ptr, idx = neighbor_list(P.x, P.y, P.n_owned, sim.re_max)
     solved = sim.pressure_rows(P, ptr, idx)
-    A, _, _ = sim.pressure_system(P, ptr, idx, solved)
+    A, _, _, _ = sim.pressure_system(P, ptr, idx, solved)
     indptr = A.getValuesCSR()[0]
     A.destroy()
     assert nonzeros(re) <= np.diff(indptr).max() <= lattice_count(re) + 1

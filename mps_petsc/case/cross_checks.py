@@ -6,6 +6,7 @@ from .errors import fail
 from .schema import DOMAIN_WIDTH, MAX_STEPS, MIN_PARTICLES_ACROSS, WATER, domain_box, wall_foot
 
 MIN_BASIN = 4   # l0: the shortest basin behind a flume's wall
+MIN_PC_RADIUS = 1.5   # l0: solver.pc_radius's smallest
 
 
 # (scene kind, key, comparison, other key): the water must fit in its tank
@@ -138,5 +139,14 @@ def _surface_rule_fits(case):
                                     f"or \"mixed\"), not {m['source']!r}")
 
 
+def _pc_radius_keeps_neighbours(case):
+    """A preconditioner on couplings nearer than 1.5 l0 would keep hardly any: rows of a settled
+    lattice have their four nearest neighbours at 1 l0 and the next at 1.41 l0."""
+    r = case["solver"]["pc_radius"]
+    if 0 < r < MIN_PC_RADIUS:
+        fail("solver.pc_radius", f"must be 0 (the whole matrix) or at least {MIN_PC_RADIUS:g} l0, got {r!r}")
+
+
 CROSS_CHECKS = (_scene_fits, _flume_wall_above_water, _basin_holds_water, _enough_particles, _end_after_dt,
-                _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits, _surface_rule_fits)
+                _probe_names_unique, _probes_inside, _front_needs_dam_break, _piston_fits, _surface_rule_fits,
+                _pc_radius_keeps_neighbours)

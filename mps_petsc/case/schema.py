@@ -132,6 +132,10 @@ SCHEMA = {
         # solve with it; a halo build (new row numbering) always rebuilds it
         "pc_reuse": Key(int, 1, Range(">= 1")),
         "pc_rebuild_growth": Key(float, 1.5, Range(">= 1")),
+        # l0; the preconditioner is built on the PPE's couplings within this distance, the farther
+        # ones lumped onto the diagonal (solver/sparse_pc.py; CG still solves the whole matrix);
+        # 0: on the whole matrix
+        "pc_radius": Key(float, 0.0, Range(">= 0")),
     },
     "wavemaker": {
         # the left wall as a piston (scene/wavemaker.py): "piston" X(t) = (S/2)(1 - cos 2 pi t / T) for

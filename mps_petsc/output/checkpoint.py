@@ -31,7 +31,7 @@ FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
 # keys that may change between the segments of one run: they alter no result already computed (where
 # to stop, how often to checkpoint, how often to rebuild the preconditioner: the answer within rtol)
 FREE_KEYS = (("time", "end"), ("output", "checkpoint_interval"), ("solver", "pc_reuse"),
-             ("solver", "pc_rebuild_growth"))
+             ("solver", "pc_rebuild_growth"), ("solver", "pc_radius"))
 
 
 def case_hash(case):

@@ -9,7 +9,9 @@ from ..mps.surface import air as surface_air, scan as surface_scan
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import support
 from ..particles import DUMMY
+from ..mps import weights
 from ..solver.ppe import INT_TYPE, assemble
+from ..solver.sparse_pc import PC_KEEP, sparsified
 
 
 class Pressure:
@@ -99,4 +101,12 @@ class Pressure:
         if self.case["mps"]["wall_source"] == "support":
             support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs,
                                       self.w_pair if self.re_l == self.re_n else np.zeros(0))
-        return self.solver.matrix(blocks, self.m_global), rhs, guess
+        r_pc = self.case["solver"]["pc_radius"] * self.l0
+        A_pc = None
+        if 0 < r_pc < self.re_l:
+            cut = self.lap_coef * weights.weight(r_pc, self.re_l)   # the weakest coupling P keeps
+            # before A is made: PETSc renumbers the off-rank block's columns in place. PETSc takes
+            # the arrays without a copy: they live here until the next step's
+            self.pc_blocks = sparsified(blocks, cut, PC_KEEP)
+            A_pc = self.solver.matrix(self.pc_blocks, self.m_global)
+        return self.solver.matrix(blocks, self.m_global), rhs, guess, A_pc

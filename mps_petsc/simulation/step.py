@@ -181,17 +181,19 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
             sl.refresh(P, ("solved",), extra={"solved": solved})
         with self.phase("assembly"):
             if self.m_global:
-                A, rhs, guess = self.pressure_system(P, ptr, idx, solved)
+                A, rhs, guess, A_pc = self.pressure_system(P, ptr, idx, solved)
         its = 0
         with self.phase("solve"):
             p_new = np.zeros(0)
             if self.m_global:
                 try:
-                    p_new, its = self.solver.solve(A, rhs, guess)
+                    p_new, its = self.solver.solve(A, rhs, guess, A_pc)
                 except SolveFailed as e:
                     raise RunError(f"step {self.step_no + 1}, t = {self.t + dt:.5f} s: {e}") from None
                 finally:
                     A.destroy()
+                    if A_pc is not None:
+                        A_pc.destroy()
         self.ksp_its.append(its)
         with self.phase("other"):
             p = P.p

@@ -141,8 +141,9 @@ class PressureSolver:
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         return A
 
-    def solve(self, A, rhs, guess):
-        """Solve A p = rhs from the guess; returns (p, iterations); SolveFailed if KSP diverged."""
+    def solve(self, A, rhs, guess, A_pc=None):
+        """Solve A p = rhs from the guess, preconditioned with A_pc (A if None); returns (p, iterations);
+        SolveFailed if KSP diverged."""
         b, p = A.createVecRight(), A.createVecLeft()
         try:
             b.setArray(rhs)
@@ -161,7 +162,7 @@ class PressureSolver:
                 self.ksp.getPC().setReusePreconditioner(reuse)  # (petsc4py 3.18 has it on PC only)
             self._age = self._age + 1 if reuse else 1
             self.setups += int(not reuse)
-            self.ksp.setOperators(A)
+            self.ksp.setOperators(A, A if A_pc is None else A_pc)
             try:
                 self.ksp.solve(b, p)
             except PETSc.Error as e:

@@ -123,7 +123,7 @@ def test_defaults_filled_with_their_types(tmp_path):
                                  "restitution": 0.2, "wall_return": True, "min_separation": 0.5,
                                  "wall_separation": 0.5}
     assert case["time"]["courant_max"] == 0.2
-    assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5, "pc_radius": 0.0}
+    assert case["solver"] == {"options": "", "pc_reuse": 1, "pc_rebuild_growth": 1.5, "pc_radius": 2.1}
     assert case["output"] == {"interval": 0.05, "probe_every": 1, "checkpoint_interval": 0.0}
     assert case["probes"] == {"front": False, "wall_force": False, "pressure": [], "gauge": []}
     for section, key, kind in [("physics", "rho", float), ("mps", "beta", float),

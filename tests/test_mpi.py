@@ -25,10 +25,10 @@ RUNS = {
                      "--set", "mps.surface_scan=1.33", "--set", "mps.surface_air=true",
                      "--set", "mps.surface_deficit=false", "--set", "mps.source=mixed",
                      "--set", "mps.divergence=corrected"],
-    # the preconditioner built on the couplings within 2.1 l0 (solver/sparse_pc.py): its off-rank
-    # block taken from the matrix's before PETSc renumbers it
-    "sparse_preconditioner": ["dam_break.toml", "--set", "particles.l0=0.0146", "--end-time", "0.05",
-                              "--set", "solver.pc_radius=2.1"],
+    # BoomerAMG on the whole matrix (by default it works on the couplings within 2.1 l0,
+    # solver/sparse_pc.py, whose off-rank block is taken before PETSc renumbers the matrix's)
+    "whole_matrix_preconditioner": ["dam_break.toml", "--set", "particles.l0=0.0146", "--end-time", "0.05",
+                                    "--set", "solver.pc_radius=0"],
 }
 
 
@@ -78,11 +78,11 @@ def test_parallel_equals_serial(runs, name, ranks):
 
 def test_sparse_preconditioner_gives_the_same_answer(runs):
     """CG solves the whole matrix to the same tolerance whatever the preconditioner is built on."""
-    a, b = last_snapshot(runs["dam_break", 1]), last_snapshot(runs["sparse_preconditioner", 1])
+    a, b = last_snapshot(runs["whole_matrix_preconditioner", 1]), last_snapshot(runs["dam_break", 1])
     for k in ("x", "y", "u", "v", "p"):
         assert rel_diff(a[k], b[k]) < 1e-6, k
-    assert summary(runs["sparse_preconditioner", 1])["ksp_iterations"]["mean"] > \
-        summary(runs["dam_break", 1])["ksp_iterations"]["mean"]   # it is another preconditioner
+    assert summary(runs["dam_break", 1])["ksp_iterations"]["mean"] > \
+        summary(runs["whole_matrix_preconditioner", 1])["ksp_iterations"]["mean"]   # another preconditioner
 
 
 def summary(d):

@@ -269,7 +269,7 @@ def test_sparsified_preconditioner_keeps_short_couplings_and_row_sums(system):
     for lo, hi in ((m // 3, 2 * m // 3), (0, m)):   # a middle rank's rows (both blocks), one rank's
         blocks = assemble(P.x, P.y, P.kind, sim.rows[lo:hi], ptr, idx, sim.re_l, sim.lap_coef, sim.col, mask,
                           sim.lap_coef * sim.n0_l, lo, hi)
-        pc = sparsified(blocks, cut, 0.0)
+        pc = sparsified(blocks, cut)
         assert pc[0][0][-1] + pc[1][0][-1] < 0.5 * (blocks[0][0][-1] + blocks[1][0][-1])  # 2.1 of 4 l0
         Ad, Pd = (dense(bl[0], lo, m) + dense(bl[1], 0, m) for bl in (blocks, pc))
         off = np.ones_like(Ad, dtype=bool)

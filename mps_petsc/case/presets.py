@@ -31,7 +31,8 @@ do not depend on the machine's load, the times do):
 - Preconditioner reuse (solver.pc_reuse 10, rebuilt at every halo build and once a solve takes 1.5x
   the iterations of the first with it): the seed case from rest on 2 ranks took 0.56 of the step time
   with 0.17 AMG setups a step and 10.0 CG iterations against 8.5; the answer moves within the solver
-  tolerance, so a restarted or re-decomposed run agrees to rtol, not bit for bit (the defaults keep 1).
+  tolerance, so a re-decomposed run agrees to rtol, not bit for bit, and a checkpoint (which rebuilds
+  the preconditioner) or a restart at the end of a segment moves the run at rtol (the defaults keep 1).
   With it, balanced on the hydrostatic tank read -2.75 % against -2.95 % (6.1 -> 4.6 ms a step, 0.12
   setups a step) and fast on the a/20 dam break the same front (-6.6 %, 11.3 %; 4.5 -> 3.9 ms).
 So:

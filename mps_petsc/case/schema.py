@@ -129,13 +129,13 @@ SCHEMA = {
         "options": Key(str, ""),           # PETSc options; the command line wins
         # one preconditioner serves at most N solves (1: a new one every step), and is rebuilt
         # sooner once a solve takes more than pc_rebuild_growth times the iterations of the first
-        # solve with it; a halo build (new row numbering) always rebuilds it
+        # solve with it; a halo build (new row numbering) always rebuilds it (docs/performance.md)
         "pc_reuse": Key(int, 1, Range(">= 1")),
         "pc_rebuild_growth": Key(float, 1.5, Range(">= 1")),
-        # l0; the preconditioner is built on the PPE's couplings within this distance, the farther
-        # ones lumped onto the diagonal (solver/sparse_pc.py; CG still solves the whole matrix);
-        # 0: on the whole matrix
-        "pc_radius": Key(float, 0.0, Range(">= 0")),
+        # l0; BoomerAMG is built on the PPE's couplings within this distance, the farther ones
+        # lumped onto the diagonal (solver/sparse_pc.py; CG still solves the whole matrix); 0 or
+        # >= mps.re_laplacian: on the whole matrix
+        "pc_radius": Key(float, 2.1, Range(">= 0")),
     },
     "wavemaker": {
         # the left wall as a piston (scene/wavemaker.py): "piston" X(t) = (S/2)(1 - cos 2 pi t / T) for

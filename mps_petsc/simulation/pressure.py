@@ -11,7 +11,7 @@ from ..mps.wall import support
 from ..particles import DUMMY
 from ..mps import weights
 from ..solver.ppe import INT_TYPE, assemble
-from ..solver.sparse_pc import PC_KEEP, sparsified
+from ..solver.sparse_pc import sparsified
 
 
 class Pressure:
@@ -103,10 +103,8 @@ class Pressure:
                                       self.w_pair if self.re_l == self.re_n else np.zeros(0))
         r_pc = self.case["solver"]["pc_radius"] * self.l0
         A_pc = None
-        if 0 < r_pc < self.re_l:
+        if 0 < r_pc < self.re_l and self.solver.boomeramg:
             cut = self.lap_coef * weights.weight(r_pc, self.re_l)   # the weakest coupling P keeps
-            # before A is made: PETSc renumbers the off-rank block's columns in place. PETSc takes
-            # the arrays without a copy: they live here until the next step's
-            self.pc_blocks = sparsified(blocks, cut, PC_KEEP)
-            A_pc = self.solver.matrix(self.pc_blocks, self.m_global)
+            # before A is made of the blocks: PETSc renumbers the off-rank block's columns in place
+            A_pc = self.solver.matrix(sparsified(blocks, cut, self.scratch), self.m_global)
         return self.solver.matrix(blocks, self.m_global), rhs, guess, A_pc

@@ -115,6 +115,15 @@ class PressureSolver:
                 pc.setFromOptions()   # hypre reads its options here; a flag the user gave stays theirs
         return ksp
 
+    @property
+    def boomeramg(self):
+        """The preconditioner is BoomerAMG, which works on the matrix it is given alone and so takes
+        one of the short couplings (solver.pc_radius). Any other is built on A: GAMG's smoothers
+        apply A with eigenvalue bounds of the matrix the hierarchy was built on (CG stopped on an
+        indefinite preconditioner with P), and Jacobi, ICC or LU are meant for A itself."""
+        pc = self.ksp.getPC()
+        return pc.getType() == "hypre" and pc.getHYPREType() == "boomeramg"
+
     def build_afresh(self):
         """The next solve builds a new preconditioner: the rows were renumbered (a halo build puts
         the particles in cell order; an old one would act on other particles' rows), or a checkpoint
@@ -126,7 +135,8 @@ class PressureSolver:
 
     def matrix(self, blocks, n_global):
         """The distributed matrix from assemble()'s two blocks, taken without a copy
-        (MatCreate*AIJWithArrays); a single CSR in global columns (small test matrices) is copied."""
+        (MatCreate*AIJWithArrays: the arrays must outlive it, and PETSc renumbers the off-rank
+        block's columns in place); a single CSR in global columns (small test matrices) is copied."""
         if len(blocks) == 3:
             indptr, cols, vals = blocks
             m = indptr.size - 1

@@ -86,7 +86,7 @@ def write_markdown(rows, path, title="Speed against accuracy"):
     for name in dict.fromkeys(r["scenario"] for r in rows):
         mine = [r for r in rows if r["scenario"] == name]
         lines += [f"## {name}: primary error {PRIMARY[name][1]}", ""]
-        head = ["row", "l0", "C", "dt", "re dens/lap", "rtol", "pc", "reuse", "warm", "ranks", "status",
+        head = ["row", "l0", "C", "dt", "re dens/lap", "rtol", "pc", "reuse", "pc radius", "warm", "ranks", "status",
                 "particles", "wall s", "ms/step", "kpart-steps/s/rank", "KSP mean/max"] + \
                [h for h, _ in MD_COLUMNS[name]] + ["Pareto"]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -97,7 +97,7 @@ def write_markdown(rows, path, title="Speed against accuracy"):
             cells = [r["label"] + (" (reference)" if r.get("reference") else ""),
                      _num(r.get("l0"), ".4g"), _num(r.get("courant"), ".3g"), _num(r.get("dt"), ".3g"),
                      f"{r.get('re_density'):g}/{r.get('re_laplacian'):g}", _num(r.get("rtol"), ".0e"),
-                     str(r.get("pc")), str(r.get("pc_reuse")), _cell(r.get("warm_start")), str(r.get("ranks")),
+                     str(r.get("pc")), str(r.get("pc_reuse")), _num(r.get("pc_radius"), "g"), _cell(r.get("warm_start")), str(r.get("ranks")),
                      status, _num(r.get("particles"), "d"), _num(r.get("wall_s"), ".1f"),
                      _num(r.get("ms_per_step"), ".1f"),
                      _num(r.get("pstep_per_s_rank") and r["pstep_per_s_rank"] / 1e3, ".0f"),

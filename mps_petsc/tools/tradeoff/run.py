@@ -24,8 +24,7 @@ def command(row, case_path, out):
            "--set", f"particles.l0={row['l0']!r}", "--set", f"time.dt={row['dt']!r}",
            "--set", f"mps.re_density={row['re_density']!r}", "--set", f"mps.re_laplacian={row['re_laplacian']!r}",
            "--set", f"output.interval={10 * row['end_time']!r}"]
-    if row["pc_reuse"] != 1:   # only then: the key is new, and the base rows must not depend on it
-        cmd += ["--set", f"solver.pc_reuse={row['pc_reuse']}"]
+    cmd += ["--set", f"solver.pc_reuse={row['pc_reuse']}", "--set", f"solver.pc_radius={row['pc_radius']!r}"]
     cmd += ["-ksp_rtol", f"{row['rtol']:g}", "-pc_type", row["pc"]]
     if not row["warm_start"]:
         cmd += ["-ksp_initial_guess_nonzero", "0"]

@@ -10,8 +10,9 @@ from ...scene.build import make_scene
 
 CASES = data.path("cases")
 A = 0.146          # dam-break column width (m), cases/dam_break.toml
-BASE = {"re_density": 4.0, "re_laplacian": 4.0, "rtol": 1e-8, "pc": "hypre", "pc_reuse": 1, "warm_start": True}
-SETTINGS = ("l0", "courant", "dt", "re_density", "re_laplacian", "rtol", "pc", "pc_reuse", "warm_start",
+BASE = {"re_density": 4.0, "re_laplacian": 4.0, "rtol": 1e-8, "pc": "hypre", "pc_reuse": 1, "pc_radius": 2.1,
+        "warm_start": True}
+SETTINGS = ("l0", "courant", "dt", "re_density", "re_laplacian", "rtol", "pc", "pc_reuse", "pc_radius", "warm_start",
             "ranks", "end_time")
 
 
@@ -33,7 +34,8 @@ class Scenario:
 
 
 SOLVER_FACTORS = {"re_laplacian": (2.1, 3.1), "re_density": (2.1, 3.1), "rtol": (1e-4, 1e-6, 1e-10),
-                  "pc": ("gamg", "jacobi", "bjacobi"), "pc_reuse": (5, 20), "warm_start": (False,)}
+                  "pc": ("gamg", "jacobi", "bjacobi"), "pc_reuse": (5, 20), "pc_radius": (0.0, 3.1),
+                  "warm_start": (False,)}
 CORNERS = [{"label": "re 3.1/3.1", "re_density": 3.1, "re_laplacian": 3.1},
            {"label": "2C rtol 1e-5", "courant_x": 2.0, "rtol": 1e-5},
            {"label": "2C rtol 1e-5 re 3.1/3.1", "courant_x": 2.0, "rtol": 1e-5, "re_density": 3.1,
@@ -61,7 +63,8 @@ def quick_plan():
     """A few minutes on 2 cores: coarse lattices, the settings that matter most."""
     return [
         Scenario("hydrostatic", "hydrostatic.toml", 1.5, 0.05, 0.05, (), (0.1,), 300,
-                 {"rtol": (1e-4, 1e-6), "pc": ("jacobi",), "re_density": (2.1,), "pc_reuse": (5,)},
+                 {"rtol": (1e-4, 1e-6), "pc": ("jacobi",), "re_density": (2.1,), "pc_reuse": (5,),
+                  "pc_radius": (0.0,)},
                  [CORNERS[0], CORNERS[1], CORNERS[3]]),
         Scenario("dam_break", "dam_break.toml", 0.35, _a(10), 0.16, (_a(20),), (0.32,), 300,
                  {"rtol": (1e-4, 1e-6), "pc": ("gamg",), "warm_start": (False,)},

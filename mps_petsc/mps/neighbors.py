@@ -49,7 +49,8 @@ def _bin(x, y, h, xmin, ymin, ncx, ncy, cell, start, order, xs, ys):
 def _scan(x, y, xs, ys, radius, cell, start, order, ncx, ncy, active, cap, bounds, out, count):
     """Neighbours of the rows of chunk c (rows bounds[c]..bounds[c+1]), written one row after the
     other from out[bounds[c] * cap]: with one chunk, out is the CSR itself. count[i] is the true
-    count (> cap: overflow, the row is cut short)."""
+    count (>= cap: the row is cut short, and its writes reach into the next row's room, one slot
+    past the last row's at most; such a scan is done again)."""
     r2max = radius * radius
     for c in prange(bounds.size - 1):
         pos = bounds[c] * cap
@@ -66,14 +67,13 @@ def _scan(x, y, xs, ys, radius, cell, start, order, ncx, ncy, active, cap, bound
                 for xx in range(max(cx - SPLIT, 0), min(cx + SPLIT + 1, ncx)):
                     column = xx * ncy
                     for k in range(start[column + y_lo], start[column + y_hi]):  # cells in a column are contiguous
+                        # every candidate is written and only a neighbour moves the row on: half the
+                        # candidates are out of reach in no order, a branch on it mispredicts
                         dx = xs[k] - xi
                         dy = ys[k] - yi
-                        if dx * dx + dy * dy <= r2max:
-                            j = order[k]
-                            if j != i:
-                                if cnt < cap:
-                                    out[pos + cnt] = j
-                                cnt += 1
+                        j = order[k]
+                        out[pos + min(cnt, cap)] = j
+                        cnt += (dx * dx + dy * dy <= r2max) & (j != i)
             count[i] = cnt
             pos += min(cnt, cap)
 
@@ -121,12 +121,12 @@ class NeighborSearch:
         count = np.zeros(n_rows, np.int64)
         bounds = chunks(n_rows, self.chunks or numba.get_num_threads())
         while True:
-            out = self.scratch.get("idx", n_rows * self.cap, np.int32)
+            out = self.scratch.get("idx", n_rows * self.cap + 1, np.int32)
             _scan(x, y, xs, ys, self.radius, cell, start, order, ncx, ncy, active, self.cap, bounds, out, count)
             most = int(count.max())
-            if most <= self.cap:
+            if most < self.cap:   # a full row may have written into the next chunk's room
                 break
-            self.cap = most + most // 8  # compressed water: grow with some room, rescan once
+            self.cap = most + most // 8 + 1  # compressed water: grow with some room, rescan once
         np.cumsum(count, out=ptr[1:])
         close_gaps((out,), bounds, bounds * self.cap, ptr[bounds])
         return ptr, out[:ptr[-1]]

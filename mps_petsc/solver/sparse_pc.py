@@ -18,9 +18,10 @@ from ..mps.scratch import chunks, close_gaps
 
 @njit(cache=True, parallel=True)
 def _sparsify(dptr, dcols, dvals, optr, ocols, ovals, cut, bounds, pdc, pdv, dn, poc, pov, on):
-    """Rows of chunk c written one after the other from the chunk's offset in A (an upper bound);
-    every entry is written and the write position moves on only for a kept one, so no branch
-    depends on which entries a row keeps (they come in no order of distance)."""
+    """Rows of chunk c written one after the other from the chunk's offset in A; every entry is
+    written and the write position moves on only for a kept one, so no branch depends on which
+    entries a row keeps (they come in no order of distance). A write never passes the entry it
+    copies, so a chunk stays within its own entries of A."""
     for c in prange(bounds.size - 1):
         a = dptr[bounds[c]]
         b = optr[bounds[c]]
@@ -52,13 +53,13 @@ def _sparsify(dptr, dcols, dvals, optr, ocols, ovals, cut, bounds, pdc, pdv, dn,
 def sparsified(blocks, cut, scratch=None):
     """assemble()'s two CSR blocks (diagonal block in local columns, the other in global ones) with
     every off-diagonal entry weaker than `cut` (entries are -coef w <= 0) dropped, and the dropped
-    weight taken off its row's diagonal. With `scratch`, the arrays are reused
-    at the next call (PETSc holds them until the matrix made of them is destroyed)."""
+    weight taken off its row's diagonal. With `scratch`, the arrays are reused at the next call
+    (PETSc holds them until the matrix made of them is destroyed)."""
     get = scratch.get if scratch is not None else lambda name, size, dtype: np.empty(size, dtype)
     (dptr, dcols, dvals), (optr, ocols, ovals) = blocks
     m = dptr.size - 1
     bounds = chunks(m, numba.get_num_threads())
-    out = [(get(f"pc_c{k}", ptr[-1] + 1, cols.dtype), get(f"pc_v{k}", ptr[-1] + 1, np.float64),
+    out = [(get(f"pc_c{k}", ptr[-1], cols.dtype), get(f"pc_v{k}", ptr[-1], np.float64),
             get(f"pc_n{k}", m, np.int64)) for k, (ptr, cols) in enumerate(((dptr, dcols), (optr, ocols)))]
     (pdc, pdv, dn), (poc, pov, on) = out
     _sparsify(dptr, dcols, dvals, optr, ocols, ovals, cut, bounds, pdc, pdv, dn, poc, pov, on)

@@ -9,6 +9,8 @@ import pytest
 
 from conftest import mps_flume
 from mps_petsc.output.probes import read_probes
+from mps_petsc.tools.regular_wave import gauge_heights, harmonics
+from mps_petsc.tools.solitary_wave import sech2_fit
 
 RHO, G = 1000.0, 9.81
 DEPTH = 0.5
@@ -98,23 +100,6 @@ def solitary(tmp_path_factory):
     return read_probes(d / "run" / "probes.h5")
 
 
-def _sech2_fit(t, eta):
-    """Least-squares fit of a gauge record to A sech^2(kappa (t - t0)) + b (a solitary wave passing a
-    gauge): A and b linear, kappa and t0 on a grid. The fit takes the shape's whole width, not the
-    noisiest sample. Returns (A, t0, kappa)."""
-    smooth = np.convolve(eta, np.ones(25) / 25, mode="same")
-    peak = t[int(np.argmax(smooth))]
-    best = None
-    for t0 in np.arange(peak - 0.3, peak + 0.3, 0.005):
-        for kappa in np.linspace(0.5, 5.0, 91):
-            m = np.c_[1.0 / np.cosh(kappa * (t - t0)) ** 2, np.ones_like(t)]
-            coef = np.linalg.lstsq(m, eta, rcond=None)[0]
-            r = float(np.sum((m @ coef - eta) ** 2))
-            if best is None or r < best[0]:
-                best = (r, coef[0], t0, kappa)
-    return best[1:]
-
-
 def test_solitary_wave_crest_shape_and_celerity(solitary):
     """H/h = 0.2 at 20 particles over the depth, at the first gauge (5 depths from the piston): the
     crest within 5 % of H (measured +1.6 %), the record's width kappa within 10 % of k c (-2.4 %),
@@ -122,10 +107,82 @@ def test_solitary_wave_crest_shape_and_celerity(solitary):
     decays: 0.067 m at 4 m; docs/validation.md.)"""
     t = solitary["time"]
     m = (t > 0.3) & (t < 4.6)
-    a2, t2, kappa = _sech2_fit(t[m], solitary["eta"]["g2"][m])
-    a4, t4, _ = _sech2_fit(t[m], solitary["eta"]["g4"][m])
+    a2, t2, kappa = sech2_fit(t[m], solitary["eta"]["g2"][m])
+    a4, t4, _ = sech2_fit(t[m], solitary["eta"]["g4"][m])
     h, big = SOLITARY_DEPTH, SOLITARY_H
     c = math.sqrt(G * (h + big))
     assert a2 == pytest.approx(big, rel=0.05)
     assert kappa == pytest.approx(math.sqrt(3 * big / (4 * h ** 3)) * c, rel=0.10)
     assert 2.0 / (t4 - t2) == pytest.approx(c, rel=0.03)
+
+
+def test_harmonic_fit_recovers_a_wave_riding_on_a_drift():
+    """The regular-wave tool's fit: first and second harmonics of a record over whole periods, with a
+    mean and a linear set-up taken out, recovered to 1e-3 of H through 2 mm of noise."""
+    rng = np.random.default_rng(1)
+    T = 1.7
+    t = np.arange(3.0, 3.0 + 4 * T, 0.004)
+    w = 2 * math.pi / T
+    eta = 0.01 + 0.002 * t + 0.03 * np.cos(w * t - 0.4) + 0.004 * np.sin(2 * w * t + 1.0)
+    h1, h2 = harmonics(t, eta + rng.normal(0.0, 0.002, t.size), T)
+    assert h1 == pytest.approx(0.06, abs=6e-4) and h2 == pytest.approx(0.008, abs=6e-4)
+
+
+REGULAR_T, REGULAR_STROKE = 2.235, 0.15     # kh = 0.6 in 0.4 m of water: Biesel H = 0.0898 m
+REGULAR = f"""
+[case]
+name = "regular"
+[scene]
+kind = "flume"
+length = 10.5
+depth = 0.4
+flat_length = 10.5
+wall_height = 0.7
+piston_height = 0.8
+[particles]
+l0 = 0.025
+[wavemaker]
+kind = "regular"
+stroke = {REGULAR_STROKE}
+period = {REGULAR_T}
+ramp = 1.0
+[time]
+dt = 0.004
+end = 9.8
+[output]
+interval = 5.0
+[[probes.gauge]]
+name = "g08"
+x = 0.8
+[[probes.pressure]]
+name = "b08"
+x = 0.8
+y = 0.0
+[[probes.pressure]]
+name = "b12"
+x = 1.2
+y = 0.0
+"""
+
+
+@pytest.fixture(scope="module")
+def regular(tmp_path_factory):
+    d = tmp_path_factory.mktemp("regular")
+    (d / "case.toml").write_text(REGULAR)
+    r = mps_flume("run", d / "case.toml", "--out", d / "run", "--progress-every", "0", ranks=2)
+    assert r.returncode == 0, r.stderr
+    return d / "run"
+
+
+def test_regular_wave_height_is_biesels(regular):
+    """kh = 0.6, 16 particles over the depth: the wave the piston makes, past its evanescent modes
+    and before the wall's reflection (3 periods), is Biesel's height within 10 %, on the gauge two
+    depths out and on the bed pressure (times cosh kh, linear theory) two and three depths out.
+    (Measured 0.95, 1.01, 0.97. The gauge reads the top particle and the bed the water's weight; they
+    part further out, the gauge 0.92 three depths out: docs/validation.md.)"""
+    biesel, rows = gauge_heights(regular)
+    assert biesel == pytest.approx(0.0898, rel=1e-3)
+    assert [r[0] for r in rows] == ["g08", "b08", "b12"]
+    for name, x, h1, h2, periods in rows:
+        assert periods >= 3, name
+        assert h1 == pytest.approx(biesel, rel=0.10), name

@@ -321,3 +321,12 @@ def test_preconditioner_radius_keeps_the_nearest_couplings(tmp_path, radius, ok)
         assert load_case(path, [f"solver.pc_radius={radius}"])["solver"]["pc_radius"] == radius
     else:
         assert fails(path, [f"solver.pc_radius={radius}"]).key == "solver.pc_radius"
+
+
+@pytest.mark.parametrize("path", sorted(CASES.glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_case_loads_and_builds_its_scene(path):
+    """The cases the package ships pass every check, are named as their files, and build a scene."""
+    from mps_petsc.scene.build import make_scene
+    case = load_case(path)
+    assert case["case"]["name"] == path.stem
+    make_scene(case)

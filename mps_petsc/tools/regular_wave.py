@@ -44,16 +44,16 @@ def phase_speed(t, records, period):
     return 2 * math.pi / period / float(np.polyfit(x, phase, 1)[0])
 
 
-def window(x, case, g):
+def window(x, case, g, end=math.inf):
     """(t0, t1): the whole periods at a gauge x m from the piston's rest position that see the
-    ramped-up wave and no reflection (t1 <= t0 when the flume is too short for one period)."""
+    ramped-up wave and no reflection, up to the record's end (t1 <= t0 when there is not one)."""
     w, h, length = case["wavemaker"], case["scene"]["depth"], case["scene"]["length"]
     T = w["period"]
     k = wavenumber(h, T, g)
     kh = k * h
     cg = 0.5 * (1 + 2 * kh / math.sinh(2 * kh)) * (2 * math.pi / T) / k
     t0 = w["ramp"] * T + x / cg
-    t1 = (2 * length - x) / math.sqrt(g * h)
+    t1 = min((2 * length - x) / math.sqrt(g * h), end)
     return t0, t0 + math.floor((t1 - t0) / T) * T
 
 
@@ -71,7 +71,7 @@ def gauge_heights(run):
     records += [(q, d["pressure"][q["name"]] * to_surface) for q in case["probes"]["pressure"] if q["y"] == 0.0]
     t, rows = d["time"], []
     for q, eta in records:
-        t0, t1 = window(q["x"], case, g)
+        t0, t1 = window(q["x"], case, g, t[-1])
         m = (t >= t0) & (t <= t1)
         if t1 <= t0 or m.sum() < 8:
             continue
@@ -88,8 +88,8 @@ def gauges_phase_speed(run):
     g, h, T = case["physics"]["g"], case["scene"]["depth"], case["wavemaker"]["period"]
     qs = sorted(case["probes"]["gauge"], key=lambda q: q["x"])
     while len(qs) >= 2:
-        t0 = max(window(q["x"], case, g)[0] for q in qs)
-        t1 = min(window(q["x"], case, g)[1] for q in qs)
+        t0 = max(window(q["x"], case, g, d["time"][-1])[0] for q in qs)
+        t1 = min(window(q["x"], case, g, d["time"][-1])[1] for q in qs)
         if t1 - t0 >= T:
             t1 = t0 + math.floor((t1 - t0) / T) * T
             m = (d["time"] >= t0) & (d["time"] <= t1)

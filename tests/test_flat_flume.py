@@ -10,7 +10,7 @@ import pytest
 from conftest import mps_flume
 from mps_petsc.output.probes import read_probes
 from mps_petsc.tools.regular_wave import gauge_heights, harmonics
-from mps_petsc.tools.solitary_wave import sech2_fit
+from mps_petsc.tools.solitary_wave import crest_speed, sech2_fit, theory
 
 RHO, G = 1000.0, 9.81
 DEPTH = 0.5
@@ -98,6 +98,22 @@ def solitary(tmp_path_factory):
     r = mps_flume("run", d / "case.toml", "--out", d / "run", "--progress-every", "0", ranks=2)
     assert r.returncode == 0, r.stderr
     return read_probes(d / "run" / "probes.h5")
+
+
+def test_sech2_fit_finds_a_solitary_waves_crest_width_and_speed():
+    """The solitary-wave tool on synthetic records of Boussinesq's wave passing three gauges through
+    3 mm of noise: crest within 2 %, width within 5 %, the line through the crest times within 1 % of c."""
+    rng = np.random.default_rng(2)
+    big, h = 0.08, 0.4
+    c, kc = theory(big, h, G)
+    t = np.arange(0.3, 4.6, 0.002)
+    rows = []
+    for x in (1.2, 1.6, 2.0):
+        eta = big / np.cosh(kc * (t - 0.8 - x / c)) ** 2 + rng.normal(0.0, 0.003, t.size)
+        a, t0, kappa = sech2_fit(t, eta)
+        assert a == pytest.approx(big, rel=0.02) and kappa == pytest.approx(kc, rel=0.05)
+        rows.append((f"g{x}", x, a, t0, kappa))
+    assert crest_speed(rows) == pytest.approx(c, rel=0.01)
 
 
 def test_solitary_wave_crest_shape_and_celerity(solitary):

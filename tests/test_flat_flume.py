@@ -3,13 +3,14 @@ hydrostatics, the Tanimoto comparison's still-water term, and a solitary wave (G
 against its theory: crest height and celerity."""
 import json
 import math
+import os
 
 import numpy as np
 import pytest
 
-from conftest import mps_flume
+from conftest import CASES, mps_flume
 from mps_petsc.output.probes import read_probes
-from mps_petsc.tools.regular_wave import gauge_heights, harmonics
+from mps_petsc.tools.regular_wave import gauge_heights, harmonics, load
 from mps_petsc.tools.solitary_wave import crest_speed, sech2_fit, theory
 
 RHO, G = 1000.0, 9.81
@@ -39,13 +40,20 @@ wall_force = true
 """
 
 
-@pytest.fixture(scope="module")
-def still(tmp_path_factory):
-    d = tmp_path_factory.mktemp("flat")
-    (d / "case.toml").write_text(STILL)
-    r = mps_flume("run", d / "case.toml", "--out", d / "run", "--progress-every", "0")
+def _run(tmp_path_factory, name, case, *flags, ranks=None):
+    """Run a case (its TOML text, or a shipped case's path) into a fresh folder; the run's folder."""
+    d = tmp_path_factory.mktemp(name)
+    if not os.path.isfile(case):
+        (d / "case.toml").write_text(case)
+        case = d / "case.toml"
+    r = mps_flume("run", case, "--out", d / "run", "--progress-every", "0", *flags, ranks=ranks)
     assert r.returncode == 0, r.stderr
     return d / "run"
+
+
+@pytest.fixture(scope="module")
+def still(tmp_path_factory):
+    return _run(tmp_path_factory, "flat", STILL)
 
 
 def test_flat_bed_to_the_wall_carries_the_hydrostatic_wall_load(still):
@@ -93,11 +101,7 @@ x = 4.0
 
 @pytest.fixture(scope="module")
 def solitary(tmp_path_factory):
-    d = tmp_path_factory.mktemp("solitary")
-    (d / "case.toml").write_text(SOLITARY)
-    r = mps_flume("run", d / "case.toml", "--out", d / "run", "--progress-every", "0", ranks=2)
-    assert r.returncode == 0, r.stderr
-    return read_probes(d / "run" / "probes.h5")
+    return read_probes(_run(tmp_path_factory, "solitary", SOLITARY, ranks=2) / "probes.h5")
 
 
 def test_sech2_fit_finds_a_solitary_waves_crest_width_and_speed():
@@ -125,10 +129,10 @@ def test_solitary_wave_crest_shape_and_celerity(solitary):
     m = (t > 0.3) & (t < 4.6)
     a2, t2, kappa = sech2_fit(t[m], solitary["eta"]["g2"][m])
     a4, t4, _ = sech2_fit(t[m], solitary["eta"]["g4"][m])
-    h, big = SOLITARY_DEPTH, SOLITARY_H
-    c = math.sqrt(G * (h + big))
+    big = SOLITARY_H
+    c, kc = theory(big, SOLITARY_DEPTH, G)
     assert a2 == pytest.approx(big, rel=0.05)
-    assert kappa == pytest.approx(math.sqrt(3 * big / (4 * h ** 3)) * c, rel=0.10)
+    assert kappa == pytest.approx(kc, rel=0.10)
     assert 2.0 / (t4 - t2) == pytest.approx(c, rel=0.03)
 
 
@@ -144,50 +148,13 @@ def test_harmonic_fit_recovers_a_wave_riding_on_a_drift():
     assert h1 == pytest.approx(0.06, abs=6e-4) and h2 == pytest.approx(0.008, abs=6e-4)
 
 
-REGULAR_T, REGULAR_STROKE = 2.235, 0.15     # kh = 0.6 in 0.4 m of water: Biesel H = 0.0898 m
-REGULAR = f"""
-[case]
-name = "regular"
-[scene]
-kind = "flume"
-length = 10.5
-depth = 0.4
-flat_length = 10.5
-wall_height = 0.7
-piston_height = 0.8
-[particles]
-l0 = 0.025
-[wavemaker]
-kind = "regular"
-stroke = {REGULAR_STROKE}
-period = {REGULAR_T}
-ramp = 1.0
-[time]
-dt = 0.004
-end = 9.8
-[output]
-interval = 5.0
-[[probes.gauge]]
-name = "g08"
-x = 0.8
-[[probes.pressure]]
-name = "b08"
-x = 0.8
-y = 0.0
-[[probes.pressure]]
-name = "b12"
-x = 1.2
-y = 0.0
-"""
-
-
 @pytest.fixture(scope="module")
 def regular(tmp_path_factory):
-    d = tmp_path_factory.mktemp("regular")
-    (d / "case.toml").write_text(REGULAR)
-    r = mps_flume("run", d / "case.toml", "--out", d / "run", "--progress-every", "0", ranks=2)
-    assert r.returncode == 0, r.stderr
-    return d / "run"
+    """The shipped cases/regular_waves.toml (kh = 0.6, Biesel H = 0.0898 m) on a shorter flume with a
+    one-period ramp: three periods reach the probes three depths out before the reflection."""
+    return load(_run(tmp_path_factory, "regular", os.path.join(CASES, "regular_waves.toml"),
+                     "--set", "scene.length=10.5", "--set", "scene.flat_length=10.5",
+                     "--set", "wavemaker.ramp=1.0", "--end-time", "9.8", ranks=2))
 
 
 def test_regular_wave_height_is_biesels(regular):
@@ -196,9 +163,10 @@ def test_regular_wave_height_is_biesels(regular):
     depths out and on the bed pressure (times cosh kh, linear theory) two and three depths out.
     (Measured 0.95, 1.01, 0.97. The gauge reads the top particle and the bed the water's weight; they
     part further out, the gauge 0.92 three depths out: docs/validation.md.)"""
-    biesel, rows = gauge_heights(regular)
+    biesel, rows = gauge_heights(*regular)
     assert biesel == pytest.approx(0.0898, rel=1e-3)
-    assert [r[0] for r in rows] == ["g08", "b08", "b12"]
-    for name, x, h1, h2, periods in rows:
+    near = {r[0]: r for r in rows if r[0] in ("g080", "b080", "b120")}
+    assert sorted(near) == ["b080", "b120", "g080"]
+    for name, x, h1, h2, periods in near.values():
         assert periods >= 3, name
         assert h1 == pytest.approx(biesel, rel=0.10), name

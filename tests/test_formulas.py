@@ -111,3 +111,13 @@ def test_bad_arguments():
         F.linear_piston_height(1.0, 4.0, 0.0)
     with pytest.raises(ValueError, match="h"):
         F.asakura_force(float("nan"))
+
+
+def test_group_velocity_between_its_limits():
+    """c_g = c in shallow water (sqrt(g h) as kh -> 0) and c / 2 in deep water (kh -> inf)."""
+    h = 0.4
+    shallow = F.group_velocity(h, 200.0)
+    assert shallow == pytest.approx(math.sqrt(F.G * h), rel=1e-3)
+    T = 0.3   # kh = 5.4
+    c = 2 * math.pi / T / F.wavenumber(h, T)
+    assert F.group_velocity(h, T) == pytest.approx(c / 2, rel=2e-3)

@@ -130,6 +130,14 @@ def wavenumber(h, period, g=G):
     raise ArithmeticError(f"dispersion relation did not converge (h = {h}, T = {T})")
 
 
+def group_velocity(h, period, g=G):
+    """c_g = (1/2)(1 + 2kh / sinh 2kh) omega / k (m/s), linear theory: the speed a wave train's
+    front and energy travel at."""
+    k = wavenumber(h, period, g)
+    kh = k * float(h)
+    return 0.5 * (1 + 2 * kh / math.sinh(2 * kh)) * (2 * math.pi / float(period)) / k
+
+
 def biesel_piston(kh):
     """Piston transfer function H/S = 2 (cosh 2kh - 1) / (sinh 2kh + 2kh) (S the peak-to-peak stroke).
 

@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 from ..output.probes import read_probes
-from ..post.formulas import biesel_piston, wavenumber
+from ..post.formulas import biesel_piston, group_velocity, wavenumber
 
 
 def _fit(t, eta, period):
@@ -49,22 +49,24 @@ def window(x, case, g, end=math.inf):
     ramped-up wave and no reflection, up to the record's end (t1 <= t0 when there is not one)."""
     w, h, length = case["wavemaker"], case["scene"]["depth"], case["scene"]["length"]
     T = w["period"]
-    k = wavenumber(h, T, g)
-    kh = k * h
-    cg = 0.5 * (1 + 2 * kh / math.sinh(2 * kh)) * (2 * math.pi / T) / k
-    t0 = w["ramp"] * T + x / cg
+    t0 = w["ramp"] * T + x / group_velocity(h, T, g)
     t1 = min((2 * length - x) / math.sqrt(g * h), end)
     return t0, t0 + math.floor((t1 - t0) / T) * T
 
 
-def gauge_heights(run):
-    """Biesel's H and, per gauge and bed probe, (name, x, H1, H2, periods in the window) of a
-    regular-wave run (a bed probe's heights are the surface's by linear theory)."""
+def load(run):
+    """A regular-wave run's probe records (output.probes.read_probes) and its case."""
     d = read_probes(os.path.join(run, "probes.h5"))
     case = d["attrs"]["case"]
+    if case["wavemaker"]["kind"] != "regular":
+        raise ValueError(f"{run}: wavemaker.kind is {case['wavemaker']['kind']!r}, not 'regular'")
+    return d, case
+
+
+def gauge_heights(d, case):
+    """Biesel's H and, per gauge and bed probe, (name, x, H1, H2, periods in the window) of a
+    regular-wave run's records (a bed probe's heights are the surface's by linear theory)."""
     g, h, w = case["physics"]["g"], case["scene"]["depth"], case["wavemaker"]
-    if w["kind"] != "regular":
-        raise ValueError(f"{run}: wavemaker.kind is {w['kind']!r}, not 'regular'")
     biesel = w["stroke"] * biesel_piston(wavenumber(h, w["period"], g) * h)
     to_surface = math.cosh(wavenumber(h, w["period"], g) * h) / (case["physics"]["rho"] * g)
     records = [(q, d["eta"][q["name"]]) for q in case["probes"]["gauge"]]
@@ -80,11 +82,9 @@ def gauge_heights(run):
     return biesel, rows
 
 
-def gauges_phase_speed(run):
+def gauges_phase_speed(d, case):
     """(measured, linear theory's) phase speed over the gauges that share a window of whole periods
     (the farthest dropped until the window holds one), or None with fewer than two such gauges."""
-    d = read_probes(os.path.join(run, "probes.h5"))
-    case = d["attrs"]["case"]
     g, h, T = case["physics"]["g"], case["scene"]["depth"], case["wavemaker"]["period"]
     qs = sorted(case["probes"]["gauge"], key=lambda q: q["x"])
     while len(qs) >= 2:
@@ -104,17 +104,16 @@ def main(argv=None):
     ap.add_argument("runs", nargs="+")
     args = ap.parse_args(argv)
     for run in args.runs:
-        d = read_probes(os.path.join(run, "probes.h5"))
-        case = d["attrs"]["case"]
+        d, case = load(run)
         h, w = case["scene"]["depth"], case["wavemaker"]
         kh = wavenumber(h, w["period"], case["physics"]["g"]) * h
-        biesel, rows = gauge_heights(run)
+        biesel, rows = gauge_heights(d, case)
         print(f"{run}: kh = {kh:.2f}, T = {w['period']:g} s, stroke {w['stroke']:g} m, Biesel H = {biesel:.4f} m")
         for name, x, h1, h2, n in rows:
             near = "  (within 2 depths: evanescent modes)" if x < 2 * h else ""
             print(f"  {name:>8} x = {x:5.2f} m ({x / h:4.1f} h): H = {h1:.4f} m, {h1 / biesel:.3f} of Biesel; "
                   f"second harmonic {h2:.4f} m; {n} periods{near}")
-        speed = gauges_phase_speed(run)
+        speed = gauges_phase_speed(d, case)
         if speed:
             print(f"  phase speed over the gauges {speed[0]:.3f} m/s, {speed[0] / speed[1]:.3f} of linear theory's")
 

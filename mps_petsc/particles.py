@@ -11,6 +11,7 @@ FIELDS = {
     "p": np.float64, "n": np.float64, "kind": np.int8, "body": np.int8, "gid": np.int64,
     "ax": np.float64, "ay": np.float64,   # viscous acceleration, computed at the end of a step
     "bx": np.float64, "by": np.float64,   # position at the last halo build (the ghosts were chosen there)
+    "gx": np.float64, "gy": np.float64,   # pressure gradient of the last correction
 }
 
 

@@ -117,7 +117,7 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["mps"] == {"scheme": "stabilized", "wall_source": "support", "re_density": 4.0, "re_laplacian": 4.0,
                            "beta": 0.97, "gradient": "pmin", "pmin_scale": 1.0, "clamp_negative": True, "dummy_pressure": True,
                            "surface_radius": 0.0, "count_ratio": 0.0, "surface_asymmetry": 0.0, "surface_scan": 0.0,
-                           "surface_deficit": True, "surface_air": False, "shifting": 0.0, "source": "density",
+                           "surface_deficit": True, "surface_air": False, "surface_pressure": "zero", "shifting": 0.0, "source": "density",
                            "source_gamma": 0.01, "divergence": "plain", "relaxation": 0.2}
     assert case["collision"] == {"enabled": True, "distance": 0.5, "wall_distance": 0.5,
                                  "restitution": 0.2, "wall_return": True, "min_separation": 0.5,

@@ -366,6 +366,34 @@ def test_symmetric_gradient_conserves_momentum_and_is_consistent_on_the_lattice(
     np.testing.assert_allclose(gy[k], -9810.0, rtol=1e-9)
 
 
+def test_corrected_gradient_is_exact_for_a_linear_field_on_disordered_particles_and_at_the_edge():
+    """Jittered block, 4 l0, a hydrostatic-like linear field: the renormalised form (k = 0) is exact
+    in every row, the edge rows included, where the p_min form is off by tens of per cent inside
+    (the disorder) and by half at the edge (the missing neighbourhood); its k adds the p_min form's
+    repulsion, which vanishes where the particle holds its neighbourhood's lowest pressure."""
+    from mps_petsc.mps.gradient import pressure
+    re = 4.0 * L0
+    n0, _ = weights.lattice_constants(4.0, L0)
+    x, y = lattice(20, 20, jitter=0.15, seed=7)
+    ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
+    p = 5000.0 - 3000.0 * x + 9810.0 * (0.3 - y)
+    gx, gy = np.empty(x.size), np.empty(x.size)
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pressure.FORMS["corrected"], True,
+                               gx, gy, w_pair, 0.0)
+    np.testing.assert_allclose(gx, -3000.0, rtol=1e-9)
+    np.testing.assert_allclose(gy, -9810.0, rtol=1e-9)
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pressure.FORMS["pmin"], True,
+                               gx, gy, w_pair)
+    k = inner(x, y, re)
+    assert np.abs(gy[k] / -9810.0 - 1).max() > 0.1
+    pressure.pressure_gradient(x, y, p, kind, x.size, ptr, idx, re, n0, pressure.FORMS["corrected"], True,
+                               gx, gy, w_pair, 1.0)
+    lowest = np.argmin(p)   # it holds its neighbourhood's lowest pressure: no repulsion
+    assert abs(gx[lowest] + 3000.0) < 1e-6 and abs(gy[lowest] + 9810.0) < 1e-6
+    rep = np.hypot(gx[k] + 3000.0, gy[k] + 9810.0)
+    assert rep.max() > 100.0    # the repulsion is there inside, where disorder makes it one-sided
+
+
 def _nearest(x, y):
     d = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
     np.fill_diagonal(d, np.inf)

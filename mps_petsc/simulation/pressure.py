@@ -5,7 +5,7 @@ import numpy as np
 
 from ..mps import kernels
 from ..mps.source import density as density_source, hs, mixed
-from ..mps.surface import air as surface_air, scan as surface_scan
+from ..mps.surface import air as surface_air, dirichlet, scan as surface_scan
 from ..mps.surface import asymmetry as surface_asymmetry, count as surface_count, density as surface_density
 from ..mps.wall import support
 from ..particles import DUMMY
@@ -101,6 +101,11 @@ class Pressure:
         if self.case["mps"]["wall_source"] == "support":
             support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs,
                                       self.w_pair if self.re_l == self.re_n else np.zeros(0))
+        if m["surface_pressure"] == "gradient":
+            ps = self.scratch.get("surface_p", P.size, np.float64)
+            dirichlet.surface_values(P.kind, solved, P.gx, P.gy, 0.5 * self.l0, ps)
+            dirichlet.add_to_rhs(P.x, P.y, self.rows, solved, ptr, ptr[1:] if stop is None else stop, lap_idx,
+                                 self.re_l, self.lap_coef, w_lap, self.lap_coef * self.n0_l, ps, rhs, guess)
         r_pc = self.case["solver"]["pc_radius"] * self.l0
         A_pc = None
         if 0 < r_pc < self.re_l and self.solver.boomeramg:

@@ -178,7 +178,9 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         with self.phase("assembly"):
             solved = self.pressure_rows(P, ptr, idx)
         with self.phase("halo"):
-            sl.refresh(P, ("solved",), extra={"solved": solved})
+            # the last step's gradient gives the free surface's Dirichlet values (mps/surface/dirichlet.py)
+            lagged = ("gx", "gy") if self.case["mps"]["surface_pressure"] == "gradient" else ()
+            sl.refresh(P, ("solved",) + lagged, extra={"solved": solved})
         with self.phase("assembly"):
             if self.m_global:
                 A, rhs, guess, A_pc = self.pressure_system(P, ptr, idx, solved)
@@ -209,7 +211,7 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
             with self.phase("halo"):
                 sl.refresh(P, ("p",))
         with self.phase("other"):
-            gx, gy = np.empty(n), np.empty(n)
+            gx, gy = P.gx[:n], P.gy[:n]
             grad, dum = self.case["mps"]["gradient"], self.case["mps"]["dummy_pressure"]
             gradient.pressure_gradient(P.x, P.y, P.p, P.kind, n, ptr, idx, self.re_n, self.n0, gradient.FORMS[grad],
                                       dum, gx, gy, self.w_pair, self.case["mps"]["pmin_scale"])

@@ -170,3 +170,25 @@ def test_regular_wave_height_is_biesels(regular):
     for name, x, h1, h2, periods in near.values():
         assert periods >= 3, name
         assert h1 == pytest.approx(biesel, rel=0.10), name
+
+
+@pytest.fixture(scope="module")
+def kh1_consistent(tmp_path_factory):
+    """kh = 1 (T = 1.454 s, stroke 0.06 m, Biesel H = 0.0589 m) on a 10 m flume with the consistent
+    scheme: the wave reaches 7.5 depths for two periods before the wall's reflection returns."""
+    return load(_run(tmp_path_factory, "kh1", os.path.join(CASES, "regular_waves.toml"),
+                     "--set", "scene.length=10.0", "--set", "scene.flat_length=10.0",
+                     "--set", "wavemaker.period=1.454", "--set", "wavemaker.stroke=0.06",
+                     "--set", "mps.scheme=consistent", "--end-time", "10.0", ranks=2))
+
+
+def test_consistent_scheme_carries_a_kh1_wave_a_wavelength(kh1_consistent):
+    """The renormalised gradient's point: the bed pressure 7.5 depths out (5.5 depths, 0.9 wavelength,
+    past the one two depths out) keeps the height within 10 % of Biesel's and of the height two depths
+    out. Measured on 1 rank: 0.93-0.97 of Biesel and 0.95-1.00 of b080; the stabilized scheme 0.84 and
+    0.82 (docs/validation.md, "A gradient exact on linear fields")."""
+    biesel, rows = gauge_heights(*kh1_consistent)
+    assert biesel == pytest.approx(0.0589, rel=2e-3)
+    h = {r[0]: r[2] for r in rows if r[4] >= 2}
+    assert h["b300"] == pytest.approx(biesel, rel=0.10)
+    assert h["b300"] / h["b080"] > 0.90

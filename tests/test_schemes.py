@@ -55,7 +55,7 @@ def test_unknown_scheme_is_one_line(tmp_path):
 @pytest.fixture(scope="module")
 def still_tank(tmp_path_factory):
     out = {}
-    for scheme in ("stabilized", "pmin"):
+    for scheme in ("consistent", "stabilized", "pmin"):
         d = tmp_path_factory.mktemp(scheme)
         case = write(d, STILL)
         r = mps_flume("run", case, "--out", d / "run", "--set", f"mps.scheme={scheme}", "--progress-every", "0")
@@ -65,16 +65,17 @@ def still_tank(tmp_path_factory):
     return out
 
 
-def test_stabilized_still_tank_pressure_is_steady(still_tank):
-    """Step-to-step scatter of the bottom probe after 5 s (measured 0.5 %; pmin: 17 %, spikes to
-    0.57 rho g h), never below half of rho g h."""
-    p, rgh = still_tank["stabilized"], 1000.0 * 9.81 * 0.48
+@pytest.mark.parametrize("scheme", ["consistent", "stabilized"])
+def test_still_tank_pressure_is_steady(still_tank, scheme):
+    """Step-to-step scatter of the bottom probe after 5 s (measured 0.5 % with stabilized; pmin: 17 %,
+    spikes to 0.57 rho g h), never below half of rho g h."""
+    p, rgh = still_tank[scheme], 1000.0 * 9.81 * 0.48
     assert np.std(np.diff(p)) / np.sqrt(2) / p.mean() < 0.05
     assert p.min() > 0.5 * rgh
     # its known cost: the level reads low (measured -3.3 % at 20 rows; docs/validation.md)
     assert p.mean() == pytest.approx(rgh, rel=0.05)
 
 
-def test_stabilized_is_quieter_than_pmin(still_tank):
+def test_dummy_walls_are_quieter_than_pmin(still_tank):
     scatter = {k: np.std(np.diff(p)) / p.mean() for k, p in still_tank.items()}
-    assert scatter["stabilized"] < 0.2 * scatter["pmin"]
+    assert scatter["stabilized"] < 0.2 * scatter["pmin"] and scatter["consistent"] < 0.2 * scatter["pmin"]

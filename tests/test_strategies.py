@@ -394,6 +394,25 @@ def test_corrected_gradient_is_exact_for_a_linear_field_on_disordered_particles_
     assert rep.max() > 100.0    # the repulsion is there inside, where disorder makes it one-sided
 
 
+def test_surface_value_is_half_a_spacing_down_the_normal_gradient():
+    """A block's top row under a field with a slope along the surface too: its Dirichlet value is the
+    pressure l0/2 down the normal, rho g l0/2, the slope along the surface left out; 0 on every solved
+    row and on a top-row particle whose gradient would pull it out of the water (p falls inwards)."""
+    from mps_petsc.mps.surface import dirichlet
+    re = 4.0 * L0
+    x, y = lattice(20, 10)
+    ptr, idx, w_pair, kind = _gradient_inputs(x, y, re)
+    top = y > y.max() - 1e-9
+    solved = (~top).astype(np.int8)
+    gx, gy = np.full(x.size, -3000.0), np.full(x.size, -9810.0)
+    inside = np.abs(x - x.mean()) < 0.1
+    gy[top & ~inside] = 9810.0
+    ps = np.empty(x.size)
+    dirichlet.surface_values(x, y, kind, solved, x.size, ptr, idx, w_pair, gx, gy, 0.5 * L0, ps)
+    np.testing.assert_allclose(ps[top & inside], 9810.0 * 0.5 * L0, rtol=1e-9)
+    assert np.all(ps[~top] == 0.0) and np.all(ps[top & ~inside] == 0.0)
+
+
 def _nearest(x, y):
     d = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
     np.fill_diagonal(d, np.inf)

@@ -66,7 +66,8 @@ SCHEMA = {
         "re_density":     Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "re_laplacian":   Key(float, 4.0, Range("(1.0, 10.0]", below=RE_HINT)),
         "beta":           Key(float, 0.97, Range("(0, 1)")),
-        # Koshizuka's p_min form (stable), the seed's p_i, or the symmetric (p_i + p_j) form
+        # Koshizuka's p_min form (stable), the seed's p_i, the symmetric (p_i + p_j) form, or the
+        # renormalised form (exact on linear fields) with the p_min repulsion; mps/gradient/pressure.py
         "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed", "symmetric", "corrected")),
         # the p_min form's repulsion, k in p^_i = p_i - k (p_i - local minimum): 1 Koshizuka's, 0 the seed's
         "pmin_scale":     Key(float, 1.0, Range("[0, 4]")),
@@ -90,7 +91,7 @@ SCHEMA = {
         "surface_air":    Key(bool, False),
         # a free-surface particle's Dirichlet value: 0, or the pressure half a spacing of its last
         # pressure gradient makes (its centre is l0/2 under the surface); mps/surface/dirichlet.py
-        "surface_pressure": Key(str, "zero", OneOf("zero", "gradient")),
+        "surface_pressure": Key(str, schemes.default("mps.surface_pressure"), OneOf("zero", "gradient")),
         # Fickian particle shifting's coefficient A (D = A l0 |u| dt; 0: off); mps/shifting/fickian.py
         "shifting":       Key(float, 0.0, Range("[0, 10]")),
         # PPE source: the seed's density deviation, Tanaka & Masunaga's mixed source, Khayyer & Gotoh's HS(+ECS)

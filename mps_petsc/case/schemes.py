@@ -1,6 +1,12 @@
 """Named MPS schemes: `[mps] scheme = "..."` fills the strategy keys a case file does not set
 (a key the case or --set gives wins over the scheme's).
 
+- "consistent" (not yet the default): "stabilized" with the renormalised pressure gradient (exact for
+  a linear field however the particles lie, plus the p_min form's repulsion) and a free-surface
+  particle's Dirichlet value taken half a spacing down its last pressure gradient. Waves keep their
+  height on a flat bed where the plain gradient's error on disordered particles takes a fifth of it
+  a wavelength; what still stands in the way of making it the default is in docs/validation.md
+  ("A gradient exact on linear fields").
 - "stabilized" (the default): the density source relaxed to 0.2 of its strength (as MPS-Basic runs
   it), dummies that carry their wall particle's pressure continued hydrostatically (the wall, not the
   collision guard, stops the water), the wall rows' source scaled to the part of their neighbourhood
@@ -12,12 +18,15 @@
 - "seed": the scheme of Takanashi et al. (*Study of tsunami force by the stabilized MPS method*) as
   written: the pmin scheme with the p_i gradient.
 """
+_STABILIZED = {"mps.gradient": "pmin", "mps.surface_pressure": "zero", "mps.source": "density",
+               "mps.relaxation": 0.2, "mps.dummy_pressure": True, "mps.wall_source": "support",
+               "collision.wall_distance": 0.5}
 SCHEMES = {
-    "stabilized": {"mps.gradient": "pmin", "mps.source": "density", "mps.relaxation": 0.2,
-                   "mps.dummy_pressure": True, "mps.wall_source": "support", "collision.wall_distance": 0.5},
-    "seed": {"mps.gradient": "seed", "mps.source": "density", "mps.relaxation": 1.0,
+    "consistent": {**_STABILIZED, "mps.gradient": "corrected", "mps.surface_pressure": "gradient"},
+    "stabilized": _STABILIZED,
+    "seed": {"mps.gradient": "seed", "mps.surface_pressure": "zero", "mps.source": "density", "mps.relaxation": 1.0,
              "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8},
-    "pmin": {"mps.gradient": "pmin", "mps.source": "density", "mps.relaxation": 1.0,
+    "pmin": {"mps.gradient": "pmin", "mps.surface_pressure": "zero", "mps.source": "density", "mps.relaxation": 1.0,
              "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8},
 }
 DEFAULT = "stabilized"

@@ -67,9 +67,19 @@ class Pressure:
                                              self.count_min if m["count_ratio"] > 0 else np.inf, n, solved)
         return solved
 
-    def pressure_system(self, P, ptr, idx, solved):
+    def surface_values(self, P, ptr, idx, solved):
+        """The free surface's Dirichlet values of the owned rows (mps/surface/dirichlet.py), or None
+        when the case keeps them at 0; the ghosts' come with the next refresh."""
+        if self.case["mps"]["surface_pressure"] != "gradient":
+            return None
+        ps = self.scratch.get("surface_p", P.size, np.float64)
+        dirichlet.surface_values(P.x, P.y, P.kind, solved, P.n_owned, ptr, idx, self.w_pair, P.gx, P.gy,
+                                 0.5 * self.l0, ps)
+        return ps
+
+    def pressure_system(self, P, ptr, idx, solved, ps=None):
         """PETSc matrix of -lap p (owned rows), its rhs rho/dt^2 (n* - n0)/n0 and the guess. The ghosts'
-        solved must be current."""
+        solved (and ps, the free surface's Dirichlet values, when not None) must be current."""
         # the density pass's weights, or its pairs within re_l (pressure_rows)
         lap_idx, w_lap, stop = (idx, self.w_pair, None) if self.re_l == self.re_n else \
             (self.lap_idx, self.w_lap, self.lap_stop)
@@ -101,9 +111,7 @@ class Pressure:
         if self.case["mps"]["wall_source"] == "support":
             support.scale_wall_source(P.x, P.y, P.kind, self.rows, solved, ptr, idx, self.re_l, rhs,
                                       self.w_pair if self.re_l == self.re_n else np.zeros(0))
-        if m["surface_pressure"] == "gradient":
-            ps = self.scratch.get("surface_p", P.size, np.float64)
-            dirichlet.surface_values(P.kind, solved, P.gx, P.gy, 0.5 * self.l0, ps)
+        if ps is not None:
             dirichlet.add_to_rhs(P.x, P.y, self.rows, solved, ptr, ptr[1:] if stop is None else stop, lap_idx,
                                  self.re_l, self.lap_coef, w_lap, self.lap_coef * self.n0_l, ps, rhs, guess)
         r_pc = self.case["solver"]["pc_radius"] * self.l0

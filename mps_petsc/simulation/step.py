@@ -177,13 +177,12 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
 
         with self.phase("assembly"):
             solved = self.pressure_rows(P, ptr, idx)
+            ps = self.surface_values(P, ptr, idx, solved)   # from the last step's gradient, or None
         with self.phase("halo"):
-            # the last step's gradient gives the free surface's Dirichlet values (mps/surface/dirichlet.py)
-            lagged = ("gx", "gy") if self.case["mps"]["surface_pressure"] == "gradient" else ()
-            sl.refresh(P, ("solved",) + lagged, extra={"solved": solved})
+            sl.refresh(P, ("solved",) + (("ps",) if ps is not None else ()), extra={"solved": solved, "ps": ps})
         with self.phase("assembly"):
             if self.m_global:
-                A, rhs, guess, A_pc = self.pressure_system(P, ptr, idx, solved)
+                A, rhs, guess, A_pc = self.pressure_system(P, ptr, idx, solved, ps)
         its = 0
         with self.phase("solve"):
             p_new = np.zeros(0)

@@ -3,10 +3,11 @@
 A free-surface particle sits half a spacing under the water's surface. With a gradient that is exact
 on linear fields (mps.gradient = "corrected") p = 0 at its centre puts the whole field under it
 rho g l0 / 2 low: 2 % of a 25-row column's hydrostatic load. "gradient" (mps.surface_pressure) gives
-it the pressure half a spacing of its last pressure gradient makes instead, (l0 / 2) |grad p|: the
-surface is at p = 0, where grad p is normal to it, so its magnitude is the normal derivative. The
-value enters the PPE's right-hand side (the matrix keeps its symmetric Dirichlet rows): rhs_i =
-D p_s on the Dirichlet row, and + coef w_ij p_s on each solved neighbour, whose row left p_s out."""
+it the pressure half a spacing of its last pressure gradient makes along its outward normal instead,
+(l0 / 2) max(0, -n . grad p), n against the neighbours' asymmetry sum_j w_ij e_ij (Khayyer, Gotoh &
+Shao 2009): where the surface meets a wall the gradient has a part along the surface, which must not
+count. The value enters the PPE's right-hand side (the matrix keeps its symmetric Dirichlet rows):
+rhs_i = D p_s on the Dirichlet row, and + coef w_ij p_s on each solved neighbour, whose row left p_s out."""
 import numpy as np
 from numba import njit, prange
 
@@ -15,11 +16,29 @@ from ...particles import FLUID
 
 
 @njit(cache=True, parallel=True)
-def surface_values(kind, solved, gx, gy, half, out):
-    """out[i] = half |grad p_i| for a fluid particle on a Dirichlet row, 0 elsewhere (every particle,
-    ghosts too: their gx, gy and solved must be current)."""
-    for i in prange(out.size):
-        out[i] = half * np.sqrt(gx[i] * gx[i] + gy[i] * gy[i]) if kind[i] == FLUID and not solved[i] else 0.0
+def surface_values(x, y, kind, solved, n_rows, ptr, idx, w_pair, gx, gy, half, out):
+    """out[i] = half max(0, -n_i . grad p_i) for an owned fluid particle on a Dirichlet row, 0 for the
+    other owned rows (the ghosts' values come from their owners). w_pair: the density pass's weights
+    of the pairs in idx order."""
+    for i in prange(n_rows):
+        out[i] = 0.0
+        if kind[i] != FLUID or solved[i]:
+            continue
+        ax = 0.0
+        ay = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            w = w_pair[k]
+            if w == 0.0:
+                continue
+            j = idx[k]
+            rx = x[j] - x[i]
+            ry = y[j] - y[i]
+            r = np.sqrt(rx * rx + ry * ry)
+            ax += w * rx / r
+            ay += w * ry / r
+        a = np.sqrt(ax * ax + ay * ay)
+        if a > 0.0:
+            out[i] = half * max(0.0, (ax * gx[i] + ay * gy[i]) / a)   # n = -a / |a|
 
 
 @njit(cache=True, parallel=True)

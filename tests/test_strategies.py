@@ -408,7 +408,7 @@ def test_surface_value_is_half_a_spacing_down_the_normal_gradient():
     inside = np.abs(x - x.mean()) < 0.1
     gy[top & ~inside] = 9810.0
     ps = np.empty(x.size)
-    dirichlet.surface_values(x, y, kind, solved, x.size, ptr, idx, w_pair, gx, gy, 0.5 * L0, ps)
+    dirichlet.surface_values(x, y, kind, solved, x.size, ptr, idx, re, w_pair, gx, gy, 0.5 * L0, ps)
     np.testing.assert_allclose(ps[top & inside], 9810.0 * 0.5 * L0, rtol=1e-9)
     assert np.all(ps[~top] == 0.0) and np.all(ps[top & ~inside] == 0.0)
 

@@ -90,7 +90,8 @@ SCHEMA = {
         # true: such a row's missing neighbourhood is air at p = 0 in the Laplacian (adds to its diagonal)
         "surface_air":    Key(bool, False),
         # a free-surface particle's Dirichlet value: 0, or the pressure half a spacing of its last
-        # pressure gradient makes (its centre is l0/2 under the surface); mps/surface/dirichlet.py
+        # pressure gradient along its outward normal makes (its centre is l0/2 under the surface);
+        # mps/surface/dirichlet.py
         "surface_pressure": Key(str, schemes.default("mps.surface_pressure"), OneOf("zero", "gradient")),
         # Fickian particle shifting's coefficient A (D = A l0 |u| dt; 0: off); mps/shifting/fickian.py
         "shifting":       Key(float, 0.0, Range("[0, 10]")),

@@ -73,8 +73,8 @@ class Pressure:
         if self.case["mps"]["surface_pressure"] != "gradient":
             return None
         ps = self.scratch.get("surface_p", P.size, np.float64)
-        dirichlet.surface_values(P.x, P.y, P.kind, solved, P.n_owned, ptr, idx, self.w_pair, P.gx, P.gy,
-                                 0.5 * self.l0, ps)
+        dirichlet.surface_values(P.x, P.y, P.kind, solved, P.n_owned, ptr, idx, self.re_n, self.w_pair,
+                                 P.gx, P.gy, 0.5 * self.l0, ps)
         return ps
 
     def pressure_system(self, P, ptr, idx, solved, ps=None):

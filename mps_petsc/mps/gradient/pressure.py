@@ -6,9 +6,10 @@ of 2 p_i where neighbours crowd. (The literal CMPS form of Khayyer & Gotoh 2008,
 (p_i + p_j) - (p^_i + p^_j), vanishes on linear fields, where p^ is p shifted by a constant.)
 The fourth, "corrected", renormalises: M_i^-1 sum_j w (p_j - p_i) r / r^2 with M_i = sum_j w r r^T / r^2
 (Randles & Libersky 1996; in MPS, Khayyer & Gotoh 2011), exact for a linear field however the
-particles lie. The plain forms read the gradient times (d/n0) M_i, which a disordered or cut
-neighbourhood makes differ from the identity by tens of per cent: a kick of that size on every
-particle, of the order of rho g whatever the spacing, is what scattered a wave's momentum. To it is
+particles lie. The plain forms read the gradient times (d/n0) M_i, which moved particles make differ
+from the identity by a few per cent inside the water and by tens where the surface or a wall cuts the
+neighbourhood: a kick of that share of rho g on every particle, whatever the spacing, is what
+scattered a wave's momentum (docs/validation.md). To it is
 added k (p_i - p_min) times the p_min form's repulsion (k = mps.pmin_scale), which keeps the
 arrangement regular."""
 from numba import njit, prange
@@ -59,9 +60,10 @@ def pressure_gradient(x, y, p, kind, n_rows, ptr, idx, re, n0, form, with_dummie
             sy += p[j] * f * ry
             cx += f * rx
             cy += f * ry
-            mxx += f * rx * rx
-            mxy += f * rx * ry
-            myy += f * ry * ry
+            if form == 3:
+                mxx += f * rx * rx
+                mxy += f * rx * ry
+                myy += f * ry * ry
         if form == 3:
             det = mxx * myy - mxy * mxy
             full = n0 / DIM

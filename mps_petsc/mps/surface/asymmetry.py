@@ -27,21 +27,29 @@ def flat_asymmetry(re_over_l0):
     return float(abs(np.sum(w[below] * j[inside][below] / r[inside][below])) / w.sum())
 
 
+@njit(cache=True)
+def neighbour_sums(x, y, i, ptr, idx, re, w_pair):
+    """(sum_j w_ij, sum_j w_ij e_ij) of particle i over all its neighbours at radius re: its number
+    density and asymmetry vector (which points into the water). w_pair: the density pass's weights
+    when its radius is re, else empty (weights.pair_weight)."""
+    s = 0.0
+    ax = 0.0
+    ay = 0.0
+    for k in range(ptr[i], ptr[i + 1]):
+        j = idx[k]
+        w, r = pair_weight(x, y, i, j, k, re, w_pair)
+        if w > 0.0:
+            s += w
+            ax += w * (x[j] - x[i]) / r
+            ay += w * (y[j] - y[i]) / r
+    return s, ax, ay
+
+
 @njit(cache=True, parallel=True)
 def density_asymmetry(x, y, n_rows, ptr, idx, re, n0, nd, asym, w_pair):
-    """Number density (all kinds) at radius re and |sum_j e_ij w_ij| / n0 of each row. w_pair: the
-    density pass's weights when its radius is re, else empty (weights.pair_weight)."""
+    """Number density (all kinds) at radius re and |sum_j e_ij w_ij| / n0 of each row."""
     for i in prange(n_rows):
-        s = 0.0
-        ax = 0.0
-        ay = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            w, r = pair_weight(x, y, i, j, k, re, w_pair)
-            if w > 0.0:
-                s += w
-                ax += w * (x[j] - x[i]) / r
-                ay += w * (y[j] - y[i]) / r
+        s, ax, ay = neighbour_sums(x, y, i, ptr, idx, re, w_pair)
         nd[i] = s
         asym[i] = np.sqrt(ax * ax + ay * ay) / n0
 

@@ -11,31 +11,21 @@ rhs_i = D p_s on the Dirichlet row, and + coef w_ij p_s on each solved neighbour
 import numpy as np
 from numba import njit, prange
 
-from ..weights import dist, weight
+from ..weights import pair_weight
 from ...particles import FLUID
+from .asymmetry import neighbour_sums
 
 
 @njit(cache=True, parallel=True)
-def surface_values(x, y, kind, solved, n_rows, ptr, idx, w_pair, gx, gy, half, out):
+def surface_values(x, y, kind, solved, n_rows, ptr, idx, re, w_pair, gx, gy, half, out):
     """out[i] = half max(0, -n_i . grad p_i) for an owned fluid particle on a Dirichlet row, 0 for the
     other owned rows (the ghosts' values come from their owners). w_pair: the density pass's weights
-    of the pairs in idx order."""
+    at re of the pairs in idx order, or empty."""
     for i in prange(n_rows):
         out[i] = 0.0
         if kind[i] != FLUID or solved[i]:
             continue
-        ax = 0.0
-        ay = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            w = w_pair[k]
-            if w == 0.0:
-                continue
-            j = idx[k]
-            rx = x[j] - x[i]
-            ry = y[j] - y[i]
-            r = np.sqrt(rx * rx + ry * ry)
-            ax += w * rx / r
-            ay += w * ry / r
+        _, ax, ay = neighbour_sums(x, y, i, ptr, idx, re, w_pair)
         a = np.sqrt(ax * ax + ay * ay)
         if a > 0.0:
             out[i] = half * max(0.0, (ax * gx[i] + ay * gy[i]) / a)   # n = -a / |a|
@@ -45,7 +35,6 @@ def surface_values(x, y, kind, solved, n_rows, ptr, idx, w_pair, gx, gy, half, o
 def add_to_rhs(x, y, rows, solved, ptr, stop, idx, re, coef, w_pair, dirichlet_diag, ps, rhs, guess):
     """The Dirichlet values ps in the PPE's rhs (pressure_system's rows, neighbours and weights): a
     Dirichlet row reads D ps_i, a solved row gains coef w_ij ps_j from each Dirichlet neighbour."""
-    reuse = w_pair.size > 0
     for r in prange(rows.size):
         i = rows[r]
         if not solved[i]:
@@ -57,6 +46,5 @@ def add_to_rhs(x, y, rows, solved, ptr, stop, idx, re, coef, w_pair, dirichlet_d
             j = idx[k]
             if solved[j] or ps[j] == 0.0:
                 continue
-            w = w_pair[k] if reuse else weight(dist(x, y, i, j), re)
-            s += w * ps[j]
+            s += pair_weight(x, y, i, j, k, re, w_pair)[0] * ps[j]
         rhs[r] += coef * s

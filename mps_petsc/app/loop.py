@@ -180,6 +180,7 @@ def run(case, opts, comm):
     impulse = sim.collision_impulse()  # collective
     wall_returns = sim.wall_returns()  # collective
     close_pairs = sim.close_pairs()  # collective
+    spilled = sim.spilled()  # collective
     whole = keeper.whole_run(wall, phases)  # after restarts the summary covers the whole run
     summary = {
         "case": case["case"]["name"], "status": "failed" if failure else "interrupted" if stopped else "ok",
@@ -209,6 +210,8 @@ def run(case, opts, comm):
         "wall_returns": wall_returns,
         # overlapping fluid particles opened to collision.min_separation before the PPE, over the run
         "close_pairs": close_pairs,
+        # fluid particles thrown over the walls and taken out of the run (simulation/spill.py)
+        "spilled": spilled,
     }
     if rank == 0:
         probes_w.close(steps=sim.step_no, end_time=sim.t, wall_time_s=summary["wall_time_s"], status=summary["status"])
@@ -241,4 +244,8 @@ def run(case, opts, comm):
                   f"in {wall:.1f} s ({1e3 * wall / max(steps, 1):.2f} ms/step, PPE solve {100 * solve_share:.0f}%), "
                   f"KSP {sim.solver.describe()} {its.mean():.1f} it/step (max {its.max()}), "
                   f"max Courant {sim.max_courant:.3f}; start-up {startup:.1f} s; results in {out}")
+            if spilled["count"]:
+                print(f"{case['case']['name']}: {spilled['count']} fluid particles ({100 * spilled['share']:.2g} % "
+                      f"of the water) went over the walls from t = {spilled['first_t']:.4f} s and were taken "
+                      "out (summary.json: spilled)")
     return 3 if failure else 128 + stopped if stopped else 0

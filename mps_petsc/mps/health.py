@@ -1,5 +1,6 @@
 """The step's checks as one numba pass: non-finite values, a particle too fast or out of the domain,
-the largest displacement since the last halo build (simulation/checks.py reads it)."""
+one thrown over the walls, the largest displacement since the last halo build (simulation/checks.py
+reads it)."""
 import numpy as np
 from numba import njit
 
@@ -7,14 +8,17 @@ from ..particles import FLUID
 
 
 @njit(cache=True)
-def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, dt, l0, out, where):
+def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, top_left, top_right, dt, l0, out, where):
     """The step's checks in one pass over the owned rows: out = [any non-finite value, any particle
-    moving more than l0 in a step, any fluid particle outside [x0, x1] x [y0, y1], the fastest
-    finite speed, the largest squared displacement from (xb, yb)]; where = the particle of each
-    check (the first non-finite, the fastest, the first outside), -1 for none."""
+    moving more than l0 in a step, any fluid particle outside [x0, x1] x [y0, y1] but a spilled one,
+    the fastest finite speed, the largest squared displacement from (xb, yb), any spilled fluid
+    particle (past x0 at or above top_left, or x1 above top_right, the walls' tops: it went over
+    them)]; where = the
+    particle of each check (the first non-finite, the fastest, the first outside), -1 for none."""
     bad = 0.0
     fast = 0.0
     gone = 0.0
+    spilled = 0.0
     top = -1.0
     moved = 0.0
     where[:] = -1
@@ -29,9 +33,12 @@ def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, dt, l0, out, whe
         if s > top:
             top = s
             where[1] = i
-        if kind[i] == FLUID and (x[i] < x0 or x[i] > x1 or y[i] < y0 or y[i] > y1) and gone == 0.0:
-            gone = 1.0
-            where[2] = i
+        if kind[i] == FLUID and (x[i] < x0 or x[i] > x1 or y[i] < y0 or y[i] > y1):
+            if is_spilled(x[i], y[i], x0, x1, y1, top_left, top_right):
+                spilled = 1.0
+            elif gone == 0.0:
+                gone = 1.0
+                where[2] = i
         moved = max(moved, (x[i] - xb[i]) ** 2 + (y[i] - yb[i]) ** 2)
     if top * dt > l0:
         fast = 1.0
@@ -42,3 +49,11 @@ def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, dt, l0, out, whe
     out[2] = gone
     out[3] = max(top, 0.0)
     out[4] = moved
+    out[5] = spilled
+
+
+@njit(cache=True, inline="always")
+def is_spilled(x, y, x0, x1, y1, top_left, top_right):
+    """A fluid particle beyond the domain's side at or above that side's wall top went over the wall
+    (a splash, a run-up jet): it left the water, where one below the top went through the wall."""
+    return y <= y1 and ((x < x0 and y >= top_left) or (x > x1 and y >= top_right))

@@ -151,6 +151,7 @@ def write(out, sim, loop):
     collision = sim.collision_sums()  # per rank in the run: the checkpoint keeps the ranks' total
     returns = sim.wall_return_totals()
     opened = sim.close_pair_totals()
+    spilled = sim.spill_totals()
     why, size = None, 0
     if rank == 0:
         path = os.path.join(out, NAME)
@@ -167,7 +168,8 @@ def write(out, sim, loop):
                                 "ranks": sim.size, "case": json.dumps(sim.case), "case_hash": case_hash(sim.case),
                                 "sim": json.dumps(dict(_sim_state(sim), collision_dv=collision.tolist(),
                                                             wall_returns=returns.tolist(),
-                                                            close_pairs=opened.tolist())),
+                                                            close_pairs=opened.tolist(),
+                                                            spilled=spilled.tolist())),
                                 "loop": json.dumps(loop)})
             fsync_path(tmp)
             os.replace(tmp, path)
@@ -234,6 +236,7 @@ def restore(out, sim, header):
     sim.collision_dv = np.array(s.get("collision_dv", [0.0] * 5) if rank == 0 else [0.0] * 5, float)
     sim.wall_return_sums = np.array(s.get("wall_returns", [0.0] * 3) if rank == 0 else [0.0] * 3, float)
     sim.close_pair_sums = np.array(s.get("close_pairs", [0.0] * 2) if rank == 0 else [0.0] * 2, float)
+    sim.spill_sums = np.array(s.get("spilled", [0.0, -np.inf]) if rank == 0 else [0.0, -np.inf], float)
     # the fresh KSP builds its preconditioner at the first solve, as the run that wrote the checkpoint
     # did after it (output/keeper.py): a run with solver.pc_reuse > 1 goes on bit for bit too
     sim.viscous_current = True  # ax, ay are particle fields, stored with the rest

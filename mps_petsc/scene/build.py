@@ -108,6 +108,12 @@ class LatticeScene:
 
     basin_start = None   # x of the basin's inner face behind the wall (FlumeScene with a basin)
 
+    @property
+    def side_tops(self):
+        """The tops of the walls on the left and right sides: water past a side above its top went
+        over that wall (simulation/spill.py)."""
+        return self.box[3], self.box[3]
+
 
 class TankScene(LatticeScene):
     """Tank [0, width] x [0, wall_height] (inner faces), walls left, right and below, open top;
@@ -218,6 +224,11 @@ class FlumeScene(LatticeScene):
     @property
     def extent(self):
         return (0.0, self.basin_end, 0.0, self.box[3]) if self.n_basin else self.box
+
+    @property
+    def side_tops(self):
+        """The piston's top on the left; on the right the wall's (or the basin's back wall's, as high)."""
+        return self.piston_top, self.n_wall_top * self.l0
 
     def default_probes(self):
         """`bottom` at the wall foot and a line up the wall every `probe_spacing`; the four gauges."""

@@ -17,10 +17,11 @@ class Checks:
         (collective). Also the largest displacement since the ghosts were built (self.moved)."""
         n = P.n_owned
         x0, x1, y0, y1 = self.limits
-        flags, where = np.zeros(5), np.empty(3, np.int64)
-        health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1,
+        flags, where = np.zeros(6), np.empty(3, np.int64)
+        health(P.x, P.y, P.u, P.v, P.p, P.kind, n, P.bx, P.by, x0, x1, y0, y1, *self.side_tops,
                self.dt, self.l0, flags, where)
         glob = allreduce_max(self.comm, flags)
+        self.spill_pending = bool(glob[5])   # dropped at the next step's start (simulation/spill.py)
         self.moved = math.sqrt(glob[4])
         self.max_courant = max(self.max_courant, self.courant(glob[3]))
         self.last_speed = glob[3]

@@ -15,6 +15,7 @@ class Halo:
         takes the ghosts chosen at the last build (bx, by) back, so the run goes on as it would have."""
         self.parts = parts
         self.moved, self.halo_stale = 0.0, True
+        self.spill_pending = None   # found from the positions at the next step (simulation/spill.py)
         if halo_as_built:
             self.parts = self.slabs.build_halo(parts, chosen_at="bx")
             self._halo_built()

@@ -33,15 +33,16 @@ from .errors import RunError
 from .gather import Gather
 from .halo import Halo
 from .pressure import Pressure
+from .spill import Spill
 from .threads import share_cores
 from .time_step import TimeStep
 
 PHASES = ("neighbors", "assembly", "solve", "halo", "probes", "other")
 
 
-class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
+class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
     """The state of a run on this rank and its step; the parts it is made of are the mixins'
-    files: time_step.py, halo.py, pressure.py, checks.py, gather.py."""
+    files: time_step.py, halo.py, pressure.py, checks.py, gather.py, spill.py."""
 
     def __init__(self, case, comm=world()):
         self.case, self.comm = case, comm
@@ -92,6 +93,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         x0, x1, y0, y1 = scene.extent
         pad = (scene.layers + 1) * l0
         self.limits = (x0 - pad, x1 + pad, y0 - pad, y0 + 20 * (y1 - y0) + pad)
+        self.side_tops = scene.side_tops      # water beyond a side above its wall's top spilled
+        self.spill_sums = np.array([0.0, -np.inf])   # this rank's spilled particles, -(first time)
         self.search = NeighborSearch(self.re_max, (self.limits[0], self.limits[2]))
         self.scratch = Scratch()  # the PPE's arrays, reused once each step's matrix is destroyed
         self.total_work = self.slabs.sum(float(particle_work(self.parts.kind).sum()))
@@ -121,6 +124,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather):
         """One fractional step. The viscous acceleration was computed at the end of the previous
         step (particle fields ax, ay, from that step's neighbour list, so one search per step)."""
         landing = self._choose_dt(end) if self.adaptive else None
+        with self.phase("halo"):
+            self.drop_spilled()
         sl, dt = self.slabs, self.dt
         if self.nu > 0 and not self.viscous_current:  # first step: a search at the start positions
             with self.phase("halo"):

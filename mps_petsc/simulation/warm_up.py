@@ -49,7 +49,7 @@ def warm_up():
     kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair, 0.15, lap_idx, w_lap, stop)
     assemble(x, y, kind, rows, ptr, lap_idx, 0.15, 1.0, col, solved, 1.0, 0, n // 2, None, w_lap, stop=stop)
     density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n), np.zeros(0, np.int8))
-    health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1e-3, 0.1, np.zeros(5), np.zeros(3, np.int64))
+    health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1e-3, 0.1, np.zeros(6), np.zeros(3, np.int64))
     dummy.dummy_pressure(x, y, p, kind, n, ptr, idx, 1000.0, 9.81)
     gx, gy = np.empty(n), np.empty(n)
     gradient.pressure_gradient(x, y, p, kind, n, ptr, idx, 0.21, 1.0, 1, True, gx, gy, w_pair, 1.0)

@@ -4,7 +4,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import mps_flume
+from conftest import CASES, mps_flume
 from mps_petsc.case.errors import CaseError
 from mps_petsc.case.load import load_case
 from mps_petsc.output.probes import read_probes
@@ -79,3 +79,23 @@ def test_still_tank_pressure_is_steady(still_tank, scheme):
 def test_dummy_walls_are_quieter_than_pmin(still_tank):
     scatter = {k: np.std(np.diff(p)) / p.mean() for k, p in still_tank.items()}
     assert scatter["stabilized"] < 0.2 * scatter["pmin"] and scatter["consistent"] < 0.2 * scatter["pmin"]
+
+
+def test_consistent_walls_carry_no_load_above_the_water(tmp_path):
+    """A tank 4 rows deep (the schema's least): within re = 4 l0 of the water every wall particle up
+    to 3 rows above it was solved, smoothed up from the wet wall below, and read 1-1.5 rho g l0: the
+    wall force 22-25 % over rho g h^2 / 2. The consistent scheme wets a wall only alongside and under
+    the water (mps.wall_wet_radius): measured -3.4 %, against +24.8 % with the same scheme and
+    walls wet within re."""
+    tank = os.path.join(CASES, "hydrostatic.toml")
+    ratios = {}
+    for wet in (1.2, 0.0):
+        d = tmp_path / f"wet{wet}"
+        r = mps_flume("run", tank, "--out", d, "--set", "particles.l0=0.125", "--set", "time.dt=0.01",
+                      "--set", "mps.scheme=consistent", "--set", f"mps.wall_wet_radius={wet}", "--end-time", "5",
+                      "--progress-every", "0")
+        assert r.returncode == 0, r.stderr
+        probes = read_probes(os.path.join(d, "probes.h5"))
+        ratios[wet] = probes["force"]["Fx"][probes["time"] >= 1.0].mean() / (1000 * 9.81 * 0.5**2 / 2)
+    assert abs(ratios[1.2] - 1) < 0.10
+    assert ratios[0.0] - 1 > 0.15

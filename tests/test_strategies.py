@@ -462,3 +462,25 @@ def test_shifting_orders_disordered_water_and_leaves_a_lattice_and_still_water_a
     mid = top & (x > x.min() + re) & (x < x.max() - re)
     assert np.abs(out[0, mid]).max() > 1e-3 * L0
     assert free[1, mid].mean() > 5 * np.abs(out[1, mid]).mean()   # unprojected, it would lift the surface
+
+
+def test_a_wall_is_wet_alongside_and_under_the_water_only_with_the_wet_radius():
+    """A wall column 20 rows high beside water 10 rows deep, and a bed under it: with re = 4 l0 every
+    wall particle up to 3 rows above the water is wet (solved) by the rule without a radius; with
+    mps.wall_wet_radius = 1.2 l0 the side wall is wet only up to the top water row, the bed all along."""
+    wx, wy = np.full(20, -0.5 * L0), (np.arange(20) + 0.5) * L0          # side wall at x < 0
+    bx, by = (np.arange(12) + 0.5) * L0, np.full(12, -0.5 * L0)          # bed under the water
+    fx, fy = lattice(12, 10)
+    x, y = np.concatenate([wx, bx, fx]), np.concatenate([wy, by, fy])
+    kind = np.array([WALL] * 32 + [FLUID] * fx.size, np.int8)
+    re = 4.0 * L0
+    ptr, idx = neighbor_list(x, y, x.size, re)
+    out, w_pair = np.empty(x.size), np.empty(idx.size)
+    wet = {}
+    for touch in (np.inf, 1.2 * L0):
+        wet[touch] = np.empty(x.size, np.int8)
+        kernels.number_density(x, y, kind, x.size, ptr, idx, re, out, wet[touch], w_pair, touch=touch)
+    side_rows = lambda w: int(w[:20].sum())
+    assert side_rows(wet[np.inf]) == 13                 # 10 rows of water and the 3 above them within re
+    assert side_rows(wet[1.2 * L0]) == 10 and wet[1.2 * L0][:10].all()
+    assert wet[1.2 * L0][20:32].all() and wet[np.inf][20:32].all()

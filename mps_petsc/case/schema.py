@@ -71,6 +71,10 @@ SCHEMA = {
         "gradient":       Key(str, schemes.default("mps.gradient"), OneOf("pmin", "seed", "symmetric", "corrected")),
         # the p_min form's repulsion, k in p^_i = p_i - k (p_i - local minimum): 1 Koshizuka's, 0 the seed's
         "pmin_scale":     Key(float, 1.0, Range("[0, 4]")),
+        # a wall particle is solved (wet) when a fluid particle within re_density is at or above it or
+        # within this distance (l0; 0: re_density, any water within re): a wall above the water
+        # carries no pressure (mps/kernels.py number_density)
+        "wall_wet_radius": Key(float, schemes.default("mps.wall_wet_radius"), Range(">= 0")),
         "clamp_negative": Key(bool, True),
         # dummies carry their nearest wall's pressure (continued hydrostatically) in the gradient
         "dummy_pressure": Key(bool, schemes.default("mps.dummy_pressure")),

@@ -2,8 +2,11 @@
 (a key the case or --set gives wins over the scheme's).
 
 - "consistent" (not yet the default): "stabilized" with the renormalised pressure gradient (exact for
-  a linear field however the particles lie, plus the p_min form's repulsion) and a free-surface
-  particle's Dirichlet value taken half a spacing down its last pressure gradient. Waves keep their
+  a linear field however the particles lie, plus the p_min form's repulsion), a free-surface
+  particle's Dirichlet value taken half a spacing down its last pressure gradient, and walls wet
+  only alongside and under the water (mps.wall_wet_radius 1.2 l0): the wall particles up to re above
+  the water carried 1-1.5 rho g l0, a load above the waterline that the exact gradient turned into
+  a push off the wall at the surface's corners. Waves keep their
   height on a flat bed where the plain gradient's error on disordered particles takes a fifth of it
   a wavelength; what still stands in the way of making it the default is in docs/validation.md
   ("A gradient exact on linear fields").
@@ -20,14 +23,17 @@
 """
 _STABILIZED = {"mps.gradient": "pmin", "mps.surface_pressure": "zero", "mps.source": "density",
                "mps.relaxation": 0.2, "mps.dummy_pressure": True, "mps.wall_source": "support",
-               "collision.wall_distance": 0.5}
+               "collision.wall_distance": 0.5, "mps.wall_wet_radius": 0.0}
 SCHEMES = {
-    "consistent": {**_STABILIZED, "mps.gradient": "corrected", "mps.surface_pressure": "gradient"},
+    "consistent": {**_STABILIZED, "mps.gradient": "corrected", "mps.surface_pressure": "gradient",
+                   "mps.wall_wet_radius": 1.2},
     "stabilized": _STABILIZED,
     "seed": {"mps.gradient": "seed", "mps.surface_pressure": "zero", "mps.source": "density", "mps.relaxation": 1.0,
-             "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8},
+             "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8,
+             "mps.wall_wet_radius": 0.0},
     "pmin": {"mps.gradient": "pmin", "mps.surface_pressure": "zero", "mps.source": "density", "mps.relaxation": 1.0,
-             "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8},
+             "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8,
+             "mps.wall_wet_radius": 0.0},
 }
 DEFAULT = "stabilized"
 

@@ -4,6 +4,7 @@ density, viscosity, the explicit step and the pressure correction.
 Every kernel computes rows i < n_rows (owned particles) from a CSR neighbour list whose columns
 may be ghosts; it filters neighbours by its own radius. No MPI here.
 """
+import numpy as np
 from numba import njit, prange
 
 from ..particles import FLUID
@@ -11,8 +12,11 @@ from .weights import dist, weight
 
 
 @njit(cache=True, parallel=True)
-def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0, idx_in=None, w_in=None, stop=None):
-    """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re (a wetted wall).
+def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0, idx_in=None, w_in=None, stop=None,
+                   touch=np.inf):
+    """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re and either at or
+    above particle i or within `touch` of it (a wetted wall: the water it holds, or touching it; the
+    default touch = inf: any fluid particle within re).
     w_pair[k] keeps w of pair k (idx order): the PPE and the gradient at these positions reuse it.
     With idx_in: the pairs within re_in (the Laplacian's radius, when not re) and their weights there, in
     each row's own room of the list, row i's in idx_in[ptr[i]:stop[i]] (same order), so that the
@@ -28,7 +32,7 @@ def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0
             w = weight(r, re)
             w_pair[k] = w
             s += w
-            if kind[j] == FLUID and r <= re:
+            if kind[j] == FLUID and r <= re and (r <= touch or y[j] >= y[i]):
                 touched = 1
             if idx_in is not None:
                 w2 = weight(r, re_in)

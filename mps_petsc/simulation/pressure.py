@@ -30,22 +30,24 @@ class Pressure:
     def pressure_rows(self, P, ptr, idx):
         """Number density at the predicted positions, and which rows are solved (owned rows of the
         returned mask). A fluid particle on the free surface (n < beta n0) gets the Dirichlet row
-        p = 0. A wall particle is solved when wet (a fluid particle within re) and Dirichlet when
-        dry: the free-surface rule is not applied to walls, whose missing neighbours are the dry
-        side, not a surface. A p = 0 wall next to squeezed water would pull it into the bed, as seen
+        p = 0. A wall particle is solved when wet (a fluid particle within re; with
+        mps.wall_wet_radius, one at or above it or that close) and Dirichlet when dry: the
+        free-surface rule is not applied to walls, whose missing neighbours are the dry side, not a
+        surface. A p = 0 wall next to squeezed water would pull it into the bed, as seen
         at the flume's shoreline."""
         n = P.n_owned
         wet = self.scratch.get("wet", n, np.int8)
         # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
         if self.re_l == self.re_n:   # the PPE reuses these weights
-            kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair)
+            kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair,
+                                   touch=self.touch)
         else:                        # and the pairs within re_l, with their weights, for the PPE
             self.lap_idx = self.scratch.get("lap_idx", idx.size, idx.dtype)
             self.w_lap = self.scratch.get("w_lap", idx.size, np.float64)
             self.lap_stop = self.scratch.get("lap_stop", n, ptr.dtype)
             kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair,
-                                   self.re_l, self.lap_idx, self.w_lap, self.lap_stop)
+                                   self.re_l, self.lap_idx, self.w_lap, self.lap_stop, self.touch)
         solved = np.zeros(P.size, np.int8)
         m = self.case["mps"]
         if m["surface_scan"] > 0:

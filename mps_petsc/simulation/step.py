@@ -53,6 +53,7 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
         l0 = self.l0 = scene.l0
         self.re_n, self.re_l = m["re_density"] * l0, m["re_laplacian"] * l0
         self.re_max = max(self.re_n, self.re_l)
+        self.touch = (m["wall_wet_radius"] or np.inf) * l0   # mps.wall_wet_radius, 0: re_density's
         self.n0, self.lam = weights.lattice_constants(m["re_density"], l0)
         self.n0_l, self.lam_l = weights.lattice_constants(m["re_laplacian"], l0)
         self.lap_coef = 2 * weights.DIM / (self.lam_l * self.n0_l)

@@ -185,8 +185,9 @@ def kh1_consistent(tmp_path_factory):
 def test_consistent_scheme_carries_a_kh1_wave_a_wavelength(kh1_consistent):
     """The renormalised gradient's point: the bed pressure 7.5 depths out (5.5 depths, 0.9 wavelength,
     past the one two depths out) keeps the height within 10 % of Biesel's and of the height two depths
-    out. Measured on 1 rank: 0.93-0.97 of Biesel and 0.95-1.00 of b080; the stabilized scheme 0.84 and
-    0.82 (docs/validation.md, "A gradient exact on linear fields")."""
+    out. Measured on 1 rank: 0.93-0.97 of Biesel and 0.92-1.00 of b080 (0.935 and 0.92 with one surface
+    row, session 16); the stabilized scheme 0.84 and 0.82 (docs/validation.md, "A gradient exact on
+    linear fields")."""
     biesel, rows = gauge_heights(*kh1_consistent)
     assert biesel == pytest.approx(0.0589, rel=2e-3)
     h = {r[0]: r[2] for r in rows if r[4] >= 2}

@@ -6,7 +6,11 @@
   particle's Dirichlet value taken half a spacing down its last pressure gradient, and walls wet
   only alongside and under the water (mps.wall_wet_radius 1.2 l0): the wall particles up to re above
   the water carried 1-1.5 rho g l0, a load above the waterline that the exact gradient turned into
-  a push off the wall at the surface's corners. Waves keep their
+  a push off the wall at the surface's corners), and one free-surface row: the density test at
+  2.1 l0 under 0.95 n0 (the lattice's top rows read 0.68 and 0.99 there; at 4 l0 the three rows
+  under 0.97 n0 were Dirichlet, held each other up by half a spacing's head only, and still water
+  settled 0.2-0.4 l0 low), the rows next to it counting only compression in their source (their
+  deficit is the air's side). Waves keep their
   height on a flat bed where the plain gradient's error on disordered particles takes a fifth of it
   a wavelength; what still stands in the way of making it the default is in docs/validation.md
   ("A gradient exact on linear fields").
@@ -26,7 +30,8 @@ _STABILIZED = {"mps.gradient": "pmin", "mps.surface_pressure": "zero", "mps.sour
                "collision.wall_distance": 0.5, "mps.wall_wet_radius": 0.0}
 SCHEMES = {
     "consistent": {**_STABILIZED, "mps.gradient": "corrected", "mps.surface_pressure": "gradient",
-                   "mps.wall_wet_radius": 1.2},
+                   "mps.wall_wet_radius": 1.2, "mps.surface_radius": 2.1, "mps.beta": 0.95,
+                   "mps.surface_deficit": False},
     "stabilized": _STABILIZED,
     "seed": {"mps.gradient": "seed", "mps.surface_pressure": "zero", "mps.source": "density", "mps.relaxation": 1.0,
              "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8,

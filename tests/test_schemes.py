@@ -47,6 +47,17 @@ def test_scheme_fills_only_what_the_case_leaves_open(tmp_path):
     assert st["mps"]["dummy_pressure"] and st["mps"]["relaxation"] == 0.2 and st["collision"]["wall_distance"] == 0.5
 
 
+def test_a_surface_rule_of_the_case_replaces_the_schemes_whole(tmp_path):
+    path = write(tmp_path, STILL + '[mps]\nscheme = "consistent"\n')
+    case = load_case(path)
+    assert case["mps"]["surface_radius"] == 2.1 and case["mps"]["beta"] == 0.95
+    case = load_case(path, ["mps.surface_scan=1.0"])       # the scan rule alone, not at 2.1 l0
+    assert case["mps"]["surface_scan"] == 1.0 and case["mps"]["surface_radius"] == 0.0
+    assert case["mps"]["beta"] == 0.97 and case["mps"]["gradient"] == "corrected"
+    case = load_case(path, ["mps.beta=0.9"])
+    assert case["mps"]["beta"] == 0.9 and case["mps"]["surface_radius"] == 0.0
+
+
 def test_unknown_scheme_is_one_line(tmp_path):
     with pytest.raises(CaseError, match=r"mps\.scheme: must be one of"):
         load_case(write(tmp_path, STILL + '[mps]\nscheme = "fancy"\n'))

@@ -48,12 +48,20 @@ def default(dotted):
     return SCHEMES[DEFAULT][dotted]
 
 
+# the keys that together make a free-surface rule: a case that sets any of them picks its own rule,
+# and the scheme's others do not join it (consistent's 2.1 l0 radius would clash with a scan rule)
+SURFACE_RULE = ("mps.surface_radius", "mps.surface_asymmetry", "mps.surface_scan", "mps.count_ratio", "mps.beta")
+
+
 def fill(raw):
-    """Before validation: the scheme's keys where the raw case (file + --set) has none. An unknown
-    scheme is left to the schema's message."""
+    """Before validation: the scheme's keys where the raw case (file + --set) has none, its surface
+    rule only when the case picks none of its own. An unknown scheme is left to the schema's message."""
     mps = raw.get("mps")
     name = mps.get("scheme", DEFAULT) if isinstance(mps, dict) else DEFAULT
+    own_rule = isinstance(mps, dict) and any(k.split(".")[1] in mps for k in SURFACE_RULE)
     for dotted, value in (SCHEMES.get(name, {}) if isinstance(name, str) else {}).items():
+        if own_rule and dotted in SURFACE_RULE:
+            continue
         section, key = dotted.split(".")
         target = raw.setdefault(section, {})
         if isinstance(target, dict):

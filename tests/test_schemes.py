@@ -54,8 +54,11 @@ def test_a_surface_rule_of_the_case_replaces_the_schemes_whole(tmp_path):
     case = load_case(path, ["mps.surface_scan=1.0"])       # the scan rule alone, not at 2.1 l0
     assert case["mps"]["surface_scan"] == 1.0 and case["mps"]["surface_radius"] == 0.0
     assert case["mps"]["beta"] == 0.97 and case["mps"]["gradient"] == "corrected"
-    case = load_case(path, ["mps.beta=0.9"])
-    assert case["mps"]["beta"] == 0.9 and case["mps"]["surface_radius"] == 0.0
+    case = load_case(path, ["mps.beta=0.9"])                # beta alone tunes the scheme's rule
+    assert case["mps"]["beta"] == 0.9 and case["mps"]["surface_radius"] == 2.1
+    case = load_case(path, ["mps.re_density=2.0", "mps.re_laplacian=2.0"])
+    assert case["mps"]["surface_radius"] == 2.0            # within the neighbour search's radius
+    assert load_case(path, ["mps.re_density=2.0"])["mps"]["surface_radius"] == 2.1   # re_laplacian 4
 
 
 def test_unknown_scheme_is_one_line(tmp_path):
@@ -88,10 +91,11 @@ def test_still_tank_pressure_is_steady(still_tank, scheme):
 
 
 def test_dummy_walls_are_quieter_than_pmin(still_tank):
-    # (consistent's one surface row flickers more: 2.2 % against 0.4 % with the 4 l0 rule and 10 %
-    # with pmin, measured; it is held to the 5 % of test_still_tank_pressure_is_steady)
+    # stabilized against pmin: the dummies' pressure is the difference. (consistent's one surface row
+    # scatters 2.2 % a step, measured, against 0.4 % with the 4 l0 rule and 10 % with pmin; it is held
+    # to the 5 % target of test_still_tank_pressure_is_steady)
     scatter = {k: np.std(np.diff(p)) / p.mean() for k, p in still_tank.items()}
-    assert scatter["stabilized"] < 0.2 * scatter["pmin"] and scatter["consistent"] < 0.5 * scatter["pmin"]
+    assert scatter["stabilized"] < 0.2 * scatter["pmin"]
 
 
 def test_consistent_walls_carry_no_load_above_the_water(tmp_path):

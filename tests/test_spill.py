@@ -15,7 +15,10 @@ from mps_petsc.mps.health import health, is_spilled
 from mps_petsc.output.probes import read_probes
 from mps_petsc.particles import DUMMY, FLUID
 
-DAM = [os.path.join(CASES, "dam_break.toml"), "--set", "particles.l0=0.0122", "--set", "output.interval=0.1"]
+# the splash measured is the stabilized scheme's (consistent's throws none by 0.7 s at a/12): pinned,
+# so that another default does not leave the spill untested
+DAM = [os.path.join(CASES, "dam_break.toml"), "--set", "particles.l0=0.0122", "--set", "output.interval=0.1",
+       "--set", "mps.scheme=stabilized"]
 END = 0.7
 
 

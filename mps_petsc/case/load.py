@@ -82,5 +82,5 @@ def complete(raw):
     """The case with the preset's and the scheme's keys where raw has none (under the file's keys and
     --set), then every default, checked (Invalid if not). raw is filled in place."""
     presets.fill(raw)
-    schemes.fill(raw)
+    schemes.fill(raw, {k: SCHEMA["mps"][k].default for k in ("re_density", "re_laplacian")})
     return validate(raw)

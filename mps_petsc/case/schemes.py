@@ -4,7 +4,7 @@
 - "consistent" (not yet the default): "stabilized" with the renormalised pressure gradient (exact for
   a linear field however the particles lie, plus the p_min form's repulsion), a free-surface
   particle's Dirichlet value taken half a spacing down its last pressure gradient, and walls wet
-  only alongside and under the water (mps.wall_wet_radius 1.2 l0): the wall particles up to re above
+  only alongside and under the water (mps.wall_wet_radius 1.2 l0; the wall particles up to re above
   the water carried 1-1.5 rho g l0, a load above the waterline that the exact gradient turned into
   a push off the wall at the surface's corners), and one free-surface row: the density test at
   2.1 l0 under 0.95 n0 (the lattice's top rows read 0.68 and 0.99 there; at 4 l0 the three rows
@@ -48,20 +48,27 @@ def default(dotted):
     return SCHEMES[DEFAULT][dotted]
 
 
-# the keys that together make a free-surface rule: a case that sets any of them picks its own rule,
-# and the scheme's others do not join it (consistent's 2.1 l0 radius would clash with a scan rule)
-SURFACE_RULE = ("mps.surface_radius", "mps.surface_asymmetry", "mps.surface_scan", "mps.count_ratio", "mps.beta")
+# the keys that choose a free-surface rule: a case that sets any of them picks its own rule, and the
+# scheme's rule keys and its beta (tuned for its own rule) do not join it (consistent's 2.1 l0 radius
+# would clash with a scan rule); a case that sets beta alone tunes the scheme's rule
+SURFACE_RULE = ("mps.surface_radius", "mps.surface_asymmetry", "mps.surface_scan", "mps.count_ratio")
 
 
-def fill(raw):
+def fill(raw, radius_defaults):
     """Before validation: the scheme's keys where the raw case (file + --set) has none, its surface
-    rule only when the case picks none of its own. An unknown scheme is left to the schema's message."""
+    rule only when the case picks none of its own, and its surface radius no wider than the case's
+    neighbour search (the larger of its two radii; radius_defaults: the schema's for those unset).
+    An unknown scheme is left to the schema's message."""
     mps = raw.get("mps")
     name = mps.get("scheme", DEFAULT) if isinstance(mps, dict) else DEFAULT
     own_rule = isinstance(mps, dict) and any(k.split(".")[1] in mps for k in SURFACE_RULE)
     for dotted, value in (SCHEMES.get(name, {}) if isinstance(name, str) else {}).items():
-        if own_rule and dotted in SURFACE_RULE:
+        if own_rule and (dotted in SURFACE_RULE or dotted == "mps.beta"):
             continue
+        if dotted == "mps.surface_radius" and isinstance(mps, dict):
+            radii = [mps.get(k, d) for k, d in radius_defaults.items()]
+            if all(isinstance(r, (int, float)) for r in radii):
+                value = min(value, max(radii))
         section, key = dotted.split(".")
         target = raw.setdefault(section, {})
         if isinstance(target, dict):

@@ -12,9 +12,8 @@ def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, top_left, top_ri
     """The step's checks in one pass over the owned rows: out = [any non-finite value, any particle
     moving more than l0 in a step, any fluid particle outside [x0, x1] x [y0, y1] but a spilled one,
     the fastest finite speed, the largest squared displacement from (xb, yb), any spilled fluid
-    particle (past x0 at or above top_left, or x1 above top_right, the walls' tops: it went over
-    them)]; where = the
-    particle of each check (the first non-finite, the fastest, the first outside), -1 for none."""
+    particle (is_spilled)]; where = the particle of each check (the first non-finite, the fastest,
+    the first outside), -1 for none."""
     bad = 0.0
     fast = 0.0
     gone = 0.0
@@ -54,6 +53,14 @@ def health(x, y, u, v, p, kind, n_rows, xb, yb, x0, x1, y0, y1, top_left, top_ri
 
 @njit(cache=True, inline="always")
 def is_spilled(x, y, x0, x1, y1, top_left, top_right):
-    """A fluid particle beyond the domain's side at or above that side's wall top went over the wall
-    (a splash, a run-up jet): it left the water, where one below the top went through the wall."""
+    """A fluid particle past the domain's left side (x0) at or above the left wall's top, or past its
+    right side (x1) at or above the right wall's, and under y1, went over that wall (a splash, a
+    run-up jet): it left the water, where one below the top went through the wall."""
     return y <= y1 and ((x < x0 and y >= top_left) or (x > x1 and y >= top_right))
+
+
+@njit(cache=True)
+def spilled_rows(x, y, kind, n_rows, x0, x1, y1, top_left, top_right, out):
+    """out[i] = 1 for the rows i < n_rows that are spilled fluid particles (is_spilled), else 0."""
+    for i in range(n_rows):
+        out[i] = kind[i] == FLUID and is_spilled(x[i], y[i], x0, x1, y1, top_left, top_right)

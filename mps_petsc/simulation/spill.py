@@ -7,18 +7,18 @@ import math
 
 import numpy as np
 
+from ..mps.health import spilled_rows
 from ..parallel.comm import allreduce_max, allreduce_sum
-from ..particles import FLUID, Particles
+from ..particles import Particles
 
 
 class Spill:
     def _spilled_mask(self, P):
-        """Owned fluid particles past a side above its wall's top (as mps/health.is_spilled)."""
+        """Owned fluid particles past a side above its wall's top (the checks' rule, mps/health.py)."""
         x0, x1, _, y1 = self.limits
-        left, right = self.side_tops
-        n = P.n_owned
-        x, y = P.x[:n], P.y[:n]
-        return (P.kind[:n] == FLUID) & (y <= y1) & (((x < x0) & (y >= left)) | ((x > x1) & (y >= right)))
+        out = np.zeros(P.n_owned, np.bool_)
+        spilled_rows(P.x, P.y, P.kind, P.n_owned, x0, x1, y1, *self.side_tops, out)
+        return out
 
     def drop_spilled(self):
         """At a step's start: take out this rank's spilled particles (collective; the halo is

@@ -114,11 +114,12 @@ def test_defaults_filled_with_their_types(tmp_path):
     assert case["case"]["description"] == ""
     assert case["particles"]["wall_layers"] == 1
     assert case["physics"] == {"rho": 1000.0, "g": 9.81, "viscosity": True, "nu": 1e-6}
-    assert case["mps"] == {"scheme": "stabilized", "wall_source": "support", "re_density": 4.0, "re_laplacian": 4.0,
-                           "beta": 0.97, "gradient": "pmin", "pmin_scale": 1.0, "wall_wet_radius": 0.0,
+    assert case["mps"] == {"scheme": "consistent", "wall_source": "support", "re_density": 4.0, "re_laplacian": 4.0,
+                           "beta": 0.95, "gradient": "corrected", "pmin_scale": 1.0, "wall_wet_radius": 1.2,
                            "clamp_negative": True, "dummy_pressure": True,
-                           "surface_radius": 0.0, "count_ratio": 0.0, "surface_asymmetry": 0.0, "surface_scan": 0.0,
-                           "surface_deficit": True, "surface_air": False, "surface_pressure": "zero", "shifting": 0.0, "source": "density",
+                           "surface_radius": 2.1, "count_ratio": 0.0, "surface_asymmetry": 0.0, "surface_scan": 0.0,
+                           "surface_deficit": False, "surface_air": False, "surface_pressure": "gradient", "shifting": 0.0,
+                           "source": "density",
                            "source_gamma": 0.01, "divergence": "plain", "relaxation": 0.2}
     assert case["collision"] == {"enabled": True, "distance": 0.5, "wall_distance": 0.5,
                                  "restitution": 0.2, "wall_return": True, "min_separation": 0.5,

@@ -59,7 +59,7 @@ def test_an_overtopping_wave_finishes_and_the_basin_holds_its_water(overtopped):
         t, x, y, kind = g.attrs["time"], g["x"][:], g["y"][:], g["kind"][:]
     fluid = kind == FLUID
     # the water is all there, to the particle: in the flume, on the wall's crest or in the basin (behind
-    # the wall, below its crest: water riding the crest's back edge may still fall back to the sea)
+    # the wall's back face, at any height)
     assert fluid.sum() == s["particles_by_kind"]["fluid"]
     held = int(np.count_nonzero(in_basin(x, y, kind, scene)))     # the probe's own rule, on the snapshot
     k = int(np.argmin(np.abs(d["time"] - t)))

@@ -35,9 +35,20 @@ def test_free_surface_is_dirichlet(system):
     P = sim.parts
     n = P.n_owned
     fluid = P.kind[:n] == FLUID
-    # the column's top row and the dry walls are p = 0, its interior is solved
+    # the column's top row and the dry walls are p = 0, its interior is solved: the rule's number
+    # density (at its own radius, every particle kind counted), summed here by brute force
     assert 0 < solved[fluid].sum() < fluid.sum()
-    assert not solved[fluid & (P.n[:n] < sim.beta * sim.n0)].any()
+    r = np.hypot(P.x[:n, None] - P.x[None, :], P.y[:n, None] - P.y[None, :])
+    np.fill_diagonal(r, np.inf)
+    re_s = sim.re_s
+    n_s = np.where(r < re_s, re_s / np.maximum(r, 1e-300) - 1.0, 0.0).sum(axis=1)
+    surface = fluid & (n_s < sim.beta * sim.n0_s)
+    assert surface.any() and not solved[surface].any()
+    # and no more than the rule's radius deep: every fluid particle further than that under the
+    # column's top and inside its free side is solved (one row with the default's 2.1 l0)
+    top, side = P.y[:n][fluid].max(), P.x[:n][fluid].max()
+    inner = fluid & (P.y[:n] < top - re_s) & (P.x[:n] < side - re_s)
+    assert inner.any() and solved[inner].all()
     # a Dirichlet row is the diagonal alone, with a zero right-hand side
     indptr, cols, vals = A.getValuesCSR()
     dirichlet = ~solved[P.kind[:n] != 2]

@@ -87,9 +87,11 @@ def test_section_holds_the_estimate_beside_the_mps(flume, tmp_path):
     force = re.search(r"rho g h\^2/2 = ([\d.]+) kN/m", out).group(1)
     fx = s["wall_force"]["Fx"]
     assert _row(rows, "wall force")[:4] == [f"{fx['standing'] / 1e3:.2f}", f"{fx['standing_t']:.2f}", force, t_depth]
-    # the estimate and the MPS differ (1.6-1.8 times the depth, pressure and force here): a ratio of 1.00
-    # would be the MPS's numbers in both columns
-    assert float(_row(rows, "largest depth")[4]) > 1.2
+    # the ratio column is the estimate over the MPS, each from its own source (the depth 1.09 times
+    # the MPS's here; 1.6-1.8 with the stabilized scheme, whose wave arrived lower)
+    depth_row = _row(rows, "largest depth")
+    assert float(depth_row[4]) == pytest.approx(float(depth) / fl["inundation_depth"], abs=0.006)
+    assert float(depth) != pytest.approx(fl["inundation_depth"], rel=1e-3)
 
     section = _section(md)
     for words in ("dispersion", "vertical acceleration", "impulsive pressure", "bores lose energy"):

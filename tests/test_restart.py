@@ -31,7 +31,10 @@ def DAM(tmp_path_factory):
     case = tmp_path_factory.mktemp("case") / "dam_break.toml"
     with open(os.path.join(CASES, "dam_break.toml")) as f:
         case.write_text(f.read() + '\n[[probes.pressure]]\nname = "base"\nx = 0.0\ny = 0.02\n')
-    return [case, "--set", "particles.l0=0.0146", "--set", "output.interval=0.025", "-ksp_rtol", "1e-12"]
+    # the fluid pairs' collision at 0.7 l0 (the default 0.5 l0 finds no pair that close before 0.1 s):
+    # its impulse is part of what a checkpoint carries
+    return [case, "--set", "particles.l0=0.0146", "--set", "output.interval=0.025", "--set", "collision.distance=0.7",
+            "-ksp_rtol", "1e-12"]
 
 
 def run(dam, d, *args, ranks=None):
@@ -93,8 +96,10 @@ def runs_to(case, end, tag, tmp_path_factory):
 def ref(DAM, tmp_path_factory):
     """Uninterrupted runs to END on 1 and 2 ranks."""
     out = runs_to(DAM, END, "ref", tmp_path_factory)
-    p = series(out[1])[1]["p:base"]
-    assert p.max() > 1.3 * p[-1] > 1000.0  # Pa: the pressure under the column moves a lot (2.6 to 1.8 kPa)
+    t, p = series(out[1])[0], series(out[1])[1]["p:base"]
+    # Pa: the pressure under the column moves a lot after the restarts' HALF (measured 1.2 to 2.5 kPa)
+    late = p[t > HALF]
+    assert late.max() - late.min() > 0.3 * late.max() > 300.0
     print(f"\nuninterrupted 1 vs 2 ranks: largest relative probe difference {largest_difference(out[1], out[2]):.3g}")
     return out
 
@@ -105,8 +110,10 @@ def test_collision_impulse_on_two_ranks_is_the_serial_one(ref):
     a, b = summary(ref[1]), summary(ref[2])
     for key in ("collision_wall_impulse_Ns_per_m", "collision_fluid_impulse_abs_Ns_per_m"):
         assert np.all(np.abs(np.subtract(a[key], b[key])) <= 1e-8 * np.abs(a[key]).max()), key
-    # the stabilized default's walls push: the guard (0.5 l0) takes nothing there, only between fluid
+    # the default's walls push: the guard (0.5 l0) takes nothing there, only between fluid (at 0.7 l0)
     assert a["collision_fluid_impulse_abs_Ns_per_m"] > 0.0
+    # each pair's two changes are equal and opposite: the net is round-off
+    assert np.abs(a["collision_fluid_impulse_Ns_per_m"]).max() < 1e-12 * a["collision_fluid_impulse_abs_Ns_per_m"]
 
 
 @pytest.fixture(scope="module")

@@ -113,9 +113,10 @@ def test_viscous_limit(tmp_path):
 @pytest.fixture(scope="module")
 def adaptive_dam(tmp_path_factory):
     """The dam break with adaptive steps and time.dt = 0.01 s (probe rows every 0.01 s): a time.dt the
-    fixed scheme refuses (Courant 1.31); and time.dt = 1 s, ~700 times the step the surge allows."""
+    fixed scheme refuses (Courant 1.31); and time.dt = 0.5 s, ~500 times the step the run-up allows
+    (its fastest particle, 3.7 m/s at 0.29 s, asks for 0.98 ms: under the 1 ms floor of time.dt = 1 s)."""
     out = {}
-    for dt in ("0.01", "1.0"):
+    for dt in ("0.01", "0.5"):
         d = tmp_path_factory.mktemp(f"adaptive{dt}")
         r = run(d, DAM, *DAM_COARSE, "--set", "time.adaptive=true", "--set", f"time.dt={dt}", "--end-time", "1.0")
         assert r.returncode == 0, r.stderr
@@ -130,13 +131,13 @@ def adaptive_dam(tmp_path_factory):
 COURANT_MARGIN = 1.5
 
 
-@pytest.mark.parametrize("dt", ["0.01", "1.0"])
+@pytest.mark.parametrize("dt", ["0.01", "0.5"])
 def test_adaptive_dt_keeps_the_courant_number(adaptive_dam, dt):
     s = summary(adaptive_dam[dt])
     assert 0.18 <= s["max_courant"] <= 0.2 * COURANT_MARGIN     # it follows the target, not time.dt
     assert s["end_time"] == pytest.approx(1.0, abs=1e-12)
-    # C = 0.2 at the surge's 3.5 m/s is a 1.0 ms step (split to land on the probe rows: down to 0.86 ms);
-    # on average the surge is slower. The floor (1e-3 time.dt, 1 ms at time.dt = 1 s) bounds the step
+    # C = 0.2 at the run-up's 3.7 m/s is a 1.0 ms step (split to land on the probe rows: down to 0.86 ms);
+    # on average the surge is slower. The floor (1e-3 time.dt, 0.5 ms at time.dt = 0.5 s) bounds the step
     # the Courant number asks for, before that split (a run whose step falls under it stops), so the
     # split step is what dt_min is held to here
     assert 0.5 * 0.2 * (A / 8) / 3.6 < s["dt_min"] and s["dt_mean"] < 0.2 * (A / 8) / 1.0
@@ -146,7 +147,7 @@ def test_adaptive_dt_probe_rows_are_uniform(adaptive_dam):
     t = read_probes(adaptive_dam["0.01"] / "probes.h5")["time"]
     assert t.size == 101
     assert np.abs(t - 0.01 * np.arange(101)).max() < 1e-12
-    assert read_probes(adaptive_dam["1.0"] / "probes.h5")["time"].tolist() == [0.0, 1.0]
+    assert read_probes(adaptive_dam["0.5"] / "probes.h5")["time"].tolist() == [0.0, 0.5, 1.0]
 
 
 def test_dt_floor_is_a_clean_error_not_a_hang(tmp_path):
@@ -163,9 +164,9 @@ def test_coarsest_lattice_holds_hydrostatic_pressure(tmp_path):
     # 4 particles over the depth (the schema's minimum): l0 = 0.125 m
     r = run(tmp_path, TANK, "--set", "particles.l0=0.125", "--set", "time.dt=0.01", "--end-time", "5")
     assert r.returncode == 0, r.stderr
-    assert abs(wall_error(tmp_path)) < 0.25        # measured +19 % (the pmin scheme: +46 %)
+    assert abs(wall_error(tmp_path)) < 0.10        # measured +5.5 % (stabilized +19 %, pmin +46 %)
     s = summary(tmp_path)
-    assert s["max_speed"] < 0.3 * FREE_FALL        # measured 0.73 m/s = 0.23 sqrt(2 g h)
+    assert s["max_speed"] < 0.2 * FREE_FALL        # measured 0.36 m/s = 0.12 sqrt(2 g h) (stabilized 0.73)
 
 
 def test_fine_lattice_short_run(tmp_path):
@@ -241,8 +242,9 @@ def test_loose_ksp_tolerance_keeps_hydrostatic_pressure(tmp_path):
     assert r.returncode == 0, r.stderr
     s = summary(tmp_path)
     assert s["solver"].endswith("rtol=0.001")
-    # warm-started from the last pressure, 1.7 iterations a step instead of 4.6 at rtol 1e-8
-    assert s["ksp_iterations"]["mean"] < 3
+    # warm-started from the last pressure, 3.1 iterations a step instead of 9.9 at rtol 1e-8 (one
+    # free-surface row leaves CG more to do than three did: 1.7 against 4.6 with the stabilized scheme)
+    assert s["ksp_iterations"]["mean"] < 5
     assert abs(wall_error(tmp_path)) < 0.04        # wall force, measured +2.2 %
 
 
@@ -276,7 +278,9 @@ def test_a_minute_of_still_water(tmp_path):
     s = summary(tmp_path)
     assert s["steps"] == 6000
     assert s["max_speed"] < 0.25 * FREE_FALL       # measured 0.60 m/s = 0.19 sqrt(2 g h)
-    assert abs(wall_error(tmp_path, after=10)) < 0.02       # wall force, measured +0.5 %
+    # wall force, measured -2.6 % (the stabilized scheme +0.5 %, of which +1-2 % was the dry wall rows
+    # above the water pushing: docs/validation.md, "The wall above the water")
+    assert abs(wall_error(tmp_path, after=10)) < 0.035
     with h5py.File(tmp_path / "particles.h5") as f:
         snaps = [f["snapshots"][k] for k in sorted(f["snapshots"])]
         assert len(snaps) == 13

@@ -165,8 +165,14 @@ def test_preset_time_step():
     assert dt < fast["time"]["dt"] < 2 * dt and c == pytest.approx(0.2, rel=1e-5) and c <= 0.2   # the cap
     hydro = os.path.join(CASES, "hydrostatic.toml")
     assert load_case(hydro, ["case.preset=fast"])["time"]["dt"] == pytest.approx(2 * load_case(hydro)["time"]["dt"])
-    # the seed flume's dt is already above courant_max: fast keeps it rather than shrinking it
-    assert load_case(FLUME, ["case.preset=fast"])["time"]["dt"] == load_case(FLUME)["time"]["dt"]
+    # the seed flume steps adaptively under courant_max 0.5: fast doubles its largest step up to that
+    # cap at the expected speed (3.19 ms for 2 x 2 ms); under a case's courant_max already passed, fast
+    # keeps the case's dt rather than shrinking it
+    flume = load_case(FLUME, ["case.preset=fast"])
+    c = make_scene(flume).expected_speed * flume["time"]["dt"] / flume["particles"]["l0"]
+    assert load_case(FLUME)["time"]["dt"] < flume["time"]["dt"] and c == pytest.approx(0.5, rel=1e-5)
+    low = load_case(FLUME, ["case.preset=fast", "time.courant_max=0.2"])
+    assert low["time"]["dt"] == load_case(FLUME)["time"]["dt"]
 
 
 def test_preset_flag_on_the_command_line(tmp_path):

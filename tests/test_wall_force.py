@@ -277,20 +277,21 @@ def test_restart_repeats_the_force_record(still_case, still, tmp_path):
 
 # ---------------------------------------------------------------- the collision's impulse
 def test_collision_takes_nothing_at_still_walls(still_case, tmp_path):
-    """Still water over its first 0.2 s: the start-up fall (about l0) brings fluid particles together
-    (fluid-fluid encounters, which cancel in pairs) but none within 0.8 l0 of a wall."""
+    """Still water over its first 0.2 s: the pressure holds every particle off the walls and off each
+    other, so the collision guard takes nothing (with the stabilized scheme the start-up fall of about l0
+    brought fluid pairs within 0.5 l0, never a wall; that the fluid pairs' impulses cancel is held on the
+    dam break of test_restart.py)."""
     ok(mps_flume("run", still_case, "--out", tmp_path, "--end-time", 0.2))
     s = summary(tmp_path)
     assert s["collision_wall_impulse_Ns_per_m"] == [0.0, 0.0]
-    assert s["collision_fluid_impulse_abs_Ns_per_m"] > 0.0
-    assert np.abs(s["collision_fluid_impulse_Ns_per_m"]).max() < 1e-12 * s["collision_fluid_impulse_abs_Ns_per_m"]
+    assert s["collision_fluid_impulse_abs_Ns_per_m"] == 0.0
 
 
 def test_collision_impulse_at_the_far_wall_of_a_dam_break(tmp_path):
     """The surge reaches the far wall near 0.22 s. With the pmin scheme (dummies without pressure, the
     guard at 0.8 l0) the collision takes x-momentum from the water by 0.4 s (against the flow: the
     impulse it hands the wall, Jx, is > 0; measured at a/10: Jx = 7.95 N s/m, 7.8 % of the water's
-    mass times sqrt(2 g 2a)). With the stabilized default the wall's own pressure stops most of the
+    mass times sqrt(2 g 2a)). With the stabilized scheme the wall's own pressure stops most of the
     water: the guard (0.5 l0) takes 1.23 N s/m, 1.2 %."""
     a = 0.146
     momentum = RHO * a * 2 * a * np.sqrt(2 * G * 2 * a)

@@ -1,6 +1,8 @@
-"""The Zhou et al. (1999) dam break at H/20 with the stabilized scheme: the far-wall sensor and the
-two height gauges against the experiment's records (mps_petsc/data/zhou_1999), measured as tools/zhou.py
-measures them. (The default pmin scheme's sensor rises 0.44 tau late here: docs/validation.md.)"""
+"""The Zhou et al. (1999) dam break at H/20 with the default scheme: the far-wall sensor and the two
+height gauges against the experiment's records (mps_petsc/data/zhou_1999), measured as tools/zhou.py
+measures them (measured: rise 2.58 tau, first peak 0.558, plateau 0.471 (-14 %), second peak 0.922
+(+20 %), h1 / h2 errors 0.093 / 0.093 H; the stabilized scheme's plateau -35 to -47 %:
+docs/validation.md)."""
 import os
 
 import numpy as np
@@ -17,7 +19,7 @@ def figures(tmp_path_factory):
     # rtol 1e-10: at the default 1e-8 the breaking flow's figures follow the solver's rounding (first
     # peak 0.58 or 0.43 rho g H with two AMG settings; 0.787 and 0.785 at 1e-10; docs/performance.md)
     r = mps_flume("run", os.path.join(CASES, "zhou_1999.toml"), "--out", out, "--overwrite",
-                  "--set", "particles.l0=0.03", "--set", "mps.scheme=stabilized",
+                  "--set", "particles.l0=0.03",
                   "--progress-every", "0", "-ksp_rtol", "1e-10")
     assert r.returncode == 0, r.stderr
     ref = zhou.experiment(os.path.join(REFERENCE, "zhou_1999"))
@@ -37,10 +39,10 @@ def test_zhou_peaks_within_a_quarter_of_the_experiment(figures):
 
 
 def test_zhou_plateau_carries_pressure(figures):
-    """The plateau reads 35 % low at H/20 and H/40 (docs/validation.md): this guards what is
-    reached, not the 10 % target."""
+    """The plateau reads 14-18 % low at H/20 and 25 % at H/40 (docs/validation.md): this guards what
+    is reached, not the 10 % target."""
     run, exp = figures
-    assert 0.55 * exp["plateau"] < run["plateau"] < 1.15 * exp["plateau"]
+    assert 0.75 * exp["plateau"] < run["plateau"] < 1.15 * exp["plateau"]
 
 
 def test_zhou_heights_follow_the_experiment(figures):

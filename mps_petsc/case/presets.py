@@ -37,8 +37,9 @@ do not depend on the machine's load, the times do):
   setups a step) and fast on the a/20 dam break the same front (-6.6 %, 11.3 %; 4.5 -> 3.9 ms).
 So:
 - fast and balanced reuse the preconditioner as above;
-- fast: twice the step (stopping at time.courant_max, 0.2: the 1/30 flume at l0 = 0.05 m stopped at
-  Courant 0.25, README) and rtol 1e-5: half the steps and ~40 % fewer iterations, errors within the
+- fast: twice the step (stopping at time.courant_max at the expected speed: 0.2 by default, where the
+  1/30 flume at l0 = 0.05 m with a fixed step stopped at Courant 0.25, README; 0.5 in the flume cases,
+  whose adaptive step then holds it) and rtol 1e-5: half the steps and ~40 % fewer iterations, errors within the
   spread above (rows C=0.1, C=0.32, "2C rtol 1e-5").
 - balanced: the defaults with rtol 1e-6: ~20 % fewer iterations, the same errors (rows rtol=1e-06).
 - accurate: half the step and rtol 1e-10 (rows "C/2 rtol 1e-10"): an answer that does not depend on the

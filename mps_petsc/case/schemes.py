@@ -1,25 +1,28 @@
 """Named MPS schemes: `[mps] scheme = "..."` fills the strategy keys a case file does not set
 (a key the case or --set gives wins over the scheme's).
 
-- "consistent" (not yet the default): "stabilized" with the renormalised pressure gradient (exact for
-  a linear field however the particles lie, plus the p_min form's repulsion), a free-surface
-  particle's Dirichlet value taken half a spacing down its last pressure gradient, and walls wet
-  only alongside and under the water (mps.wall_wet_radius 1.2 l0; the wall particles up to re above
-  the water carried 1-1.5 rho g l0, a load above the waterline that the exact gradient turned into
-  a push off the wall at the surface's corners), and one free-surface row: the density test at
-  2.1 l0 under 0.95 n0 (the lattice's top rows read 0.68 and 0.99 there; at 4 l0 the three rows
-  under 0.97 n0 were Dirichlet, held each other up by half a spacing's head only, and still water
-  settled 0.2-0.4 l0 low), the rows next to it counting only compression in their source (their
-  deficit is the air's side). Waves keep their
-  height on a flat bed where the plain gradient's error on disordered particles takes a fifth of it
-  a wavelength; what still stands in the way of making it the default is in docs/validation.md
-  ("A gradient exact on linear fields").
-- "stabilized" (the default): the density source relaxed to 0.2 of its strength (as MPS-Basic runs
-  it), dummies that carry their wall particle's pressure continued hydrostatically (the wall, not the
-  collision guard, stops the water), the wall rows' source scaled to the part of their neighbourhood
-  the PPE sees (mps/wall/support.py) and the guard at 0.5 l0. Chosen from docs/validation.md: still
-  water's wall force within 1 % of rho g h^2/2 at 25 rows (pmin: +8 %), its pressure steady to 0.1 %
-  from step to step (pmin: 15 %), the Zhou et al. (1999) impact on time.
+- "consistent" (the default since session 17): "stabilized" with the renormalised pressure gradient
+  (exact for a linear field however the particles lie, plus the p_min form's repulsion), a
+  free-surface particle's Dirichlet value taken half a spacing down its last pressure gradient,
+  walls wet only alongside and under the water (mps.wall_wet_radius 1.2 l0; the wall particles up
+  to re above the water carried 1-1.5 rho g l0, a load above the waterline that the exact gradient
+  turned into a push off the wall at the surface's corners), and one free-surface row: the density
+  test at 2.1 l0 under 0.95 n0 (the lattice's top rows read 0.68 and 0.99 there; at 4 l0 the three
+  rows under 0.97 n0 were Dirichlet, held each other up by half a spacing's head only, and still
+  water settled 0.2-0.4 l0 low), the rows next to it counting only compression in their source
+  (their deficit is the air's side). Chosen from docs/validation.md ("The default"): waves keep
+  their height (a long wave within 5 % over 30 m, where the plain gradient's error on disordered
+  particles took a fifth of it a wavelength), still water keeps its level, force and moment within
+  1 % at 25 rows without load above the water, the Martin & Moyce front within 2 %, the Zhou et al.
+  (1999) plateau at -18 / -25 % (stabilized -47 / -43 %). Its costs: the still tank's floor
+  pressure scatters 2.2 % a step (stabilized 0.4 %), the Zhou second peak reads high, CG takes about
+  twice the iterations.
+- "stabilized" (the default until session 17): the density source relaxed to 0.2 of its strength
+  (as MPS-Basic runs it), dummies that carry their wall particle's pressure continued
+  hydrostatically (the wall, not the collision guard, stops the water), the wall rows' source scaled
+  to the part of their neighbourhood the PPE sees (mps/wall/support.py) and the guard at 0.5 l0.
+  Its pressure record is the steadiest (0.1-0.4 % a step in still water); its still-water wall force
+  within 1 % at 25 rows is a level 0.2-0.4 l0 low cancelled by load on the dry wall above.
 - "pmin": Koshizuka's p_min gradient with the full density source, dummies without pressure and the
   guard at 0.8 l0 (the default before the wall-pressure work): its walls read 8-46 % high.
 - "seed": the scheme of Takanashi et al. (*Study of tsunami force by the stabilized MPS method*) as
@@ -40,7 +43,7 @@ SCHEMES = {
              "mps.dummy_pressure": False, "mps.wall_source": "full", "collision.wall_distance": 0.8,
              "mps.wall_wet_radius": 0.0},
 }
-DEFAULT = "stabilized"
+DEFAULT = "consistent"
 
 
 def default(dotted):

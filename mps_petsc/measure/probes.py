@@ -8,7 +8,7 @@
 - front (dam break): the largest x of a fluid particle plus l0/2, from the back wall at x = 0;
 - wall force (probes.wall_force): force and overturning moment per metre on the far wall (wall_force.py);
 - overtopping (a flume with a basin behind its wall): the water in the basin, fluid particles past
-  the basin's inner face (less l0/4) and below the wall's crest times l0^2, in m^3 per metre of wall.
+  the basin's inner face (less l0/4) times l0^2, in m^3 per metre of wall.
 """
 import numpy as np
 from numba import njit
@@ -83,13 +83,14 @@ def surface_level(ys, bed, l0):
 
 
 def in_basin(x, y, kind, scene):
-    """The fluid particles the basin behind the wall holds: below the wall's crest (water riding the
-    crest or splashing above it is not in yet, and may still fall back to the sea) and behind the
-    wall's back face less a quarter l0: collision.wall_separation holds water that runs back against
-    that face at 0.5 l0 from its particles, i.e. on the face itself (the wall guard returns centres
-    deeper than penetration.DEPTH)."""
-    return ((kind == FLUID) & (x > scene.basin_start - penetration.DEPTH * scene.l0)
-            & (y < scene.n_wall_top * scene.l0))
+    """The fluid particles the basin behind the wall holds: behind the wall's back face less a quarter
+    l0 (collision.wall_separation holds water that runs back against that face at 0.5 l0 from its
+    particles, i.e. on the face itself; the wall guard returns centres deeper than
+    penetration.DEPTH), at any height: water that has passed the crest's back edge has overtopped
+    (the flux through that plane), and a splash in the basin thrown above the crest's height is still
+    the basin's (counted only below the crest, it left the record for a moment and came back)."""
+    return (kind == FLUID) & (x > scene.basin_start - penetration.DEPTH * scene.l0)
+
 
 class Probes:
     def __init__(self, case, scene, comm):

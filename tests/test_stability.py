@@ -190,7 +190,7 @@ def test_re_of_one_l0_is_refused(tmp_path):
 def test_re_density_2_1_blows_up_in_still_water_cleanly(tmp_path):
     """The known instability (README): with re_density = 2.1 l0 at l0 = 0.02 m the pressure
     oscillation grows until particles are thrown faster than l0 per step, within 0.15 s."""
-    # the pmin scheme's blow-up (the stabilized default holds here: wall force +6 % over 0.5 s)
+    # the pmin scheme's blow-up (the stabilized scheme holds here: wall force +6 % over 0.5 s)
     r = run(tmp_path, TANK, "--set", "mps.re_density=2.1", "--set", "mps.scheme=pmin", "--end-time", "0.5", ranks=2)
     line, s = clean_failure(r, tmp_path, "after the correction", "particle moved more than l0 in one step",
                             "Courant number", "particle ")
@@ -199,7 +199,7 @@ def test_re_density_2_1_blows_up_in_still_water_cleanly(tmp_path):
 
 def test_re_density_1_5_fails_cleanly(tmp_path):
     # 8 neighbours within 1.5 l0: the number density cannot hold the lattice, it collapses in a few steps
-    # the pmin scheme's blow-up row (the stabilized default holds here: wall force +2.5 % over 0.5 s)
+    # the pmin scheme's blow-up row (the stabilized scheme holds here: wall force +2.5 % over 0.5 s)
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.re_density=1.5", "--set", "mps.scheme=pmin", "--end-time", "0.5")
     line, s = clean_failure(r, tmp_path, "particle ")
     assert s["end_time"] < 0.1
@@ -229,7 +229,7 @@ def test_beta_near_its_upper_bound_holds_hydrostatic(tmp_path, beta, tol):
 def test_low_beta_fails_cleanly(tmp_path):
     """beta = 0.8: the surface row (n / n0 about 0.8 at re = 4 l0) is solved as interior water
     with a large deficit, pulls the water apart, and the run stops within 0.1 s (the pmin scheme; the
-    stabilized default's relaxed source takes 0.105 s to the same end, a diverged solve)."""
+    stabilized scheme's relaxed source takes 0.105 s to the same end, a diverged solve)."""
     r = run(tmp_path, TANK, *TANK_COARSE, "--set", "mps.beta=0.8", "--set", "mps.scheme=pmin", "--end-time", "0.5")
     line, s = clean_failure(r, tmp_path)
     assert s["end_time"] < 0.1

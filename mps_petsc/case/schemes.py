@@ -14,9 +14,10 @@
   their height (a long wave within 5 % over 30 m, where the plain gradient's error on disordered
   particles took a fifth of it a wavelength), still water keeps its level, force and moment within
   1 % at 25 rows without load above the water, the Martin & Moyce front within 2 %, the Zhou et al.
-  (1999) plateau at -18 / -25 % (stabilized -47 / -43 %). Its costs: the still tank's floor
-  pressure scatters 2.2 % a step (stabilized 0.4 %), the Zhou second peak reads high, CG takes about
-  twice the iterations.
+  (1999) plateau at -18 / -24 % at H/20 / H/40 (medians of five runs; stabilized -38 / -41 %). Its
+  costs: the still tank's floor pressure scatters 2.2 % a step (stabilized 0.4 %), the Zhou second
+  peak reads +30 / +50 % (stabilized +12 / -1 %), and in shallow still water CG takes twice the
+  iterations (9.9 against 4.6 at 10 rows; on the paper's flume 11.5 against 10.7).
 - "stabilized" (the default until session 17): the density source relaxed to 0.2 of its strength
   (as MPS-Basic runs it), dummies that carry their wall particle's pressure continued
   hydrostatically (the wall, not the collision guard, stops the water), the wall rows' source scaled

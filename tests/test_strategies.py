@@ -159,9 +159,9 @@ def surface_rows(rule, drop=0.0):
                                    n, solved)
     else:
         n0, _ = weights.lattice_constants(2.1, L0)
-        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd, wet, np.empty(idx.size))
-        cnt = np.empty(n, np.int64)
-        surface_count.surface_density(x, y, kind, n, ptr, idx, 2.1 * L0, nd, cnt)
+        cnt, nd4 = np.empty(n, np.int64), np.empty(n)
+        kernels.number_density(x, y, kind, n, ptr, idx, 4.0 * L0, nd4, wet, np.empty(idx.size),
+                               re_s=2.1 * L0, nd_s=nd, count_s=cnt)
         surface_count.unknowns_two_criteria(kind, nd, cnt, wet, 0.97 * n0, 0.85 * weights.lattice_count(2.1),
                                             n, solved)
     # rows of p = 0 fluid in the middle column (away from the open sides)

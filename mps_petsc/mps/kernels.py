@@ -13,7 +13,7 @@ from .weights import dist, weight
 
 @njit(cache=True, parallel=True)
 def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0, idx_in=None, w_in=None, stop=None,
-                   touch=np.inf):
+                   touch=np.inf, re_s=0.0, nd_s=None, count_s=None):
     """n_i = sum_j w_ij over all kinds; wet[i] = 1 where a fluid particle is within re and either at or
     above particle i or within `touch` of it (a wetted wall: the water it holds, or touching it; the
     default touch = inf: any fluid particle within re).
@@ -21,17 +21,25 @@ def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0
     With idx_in: the pairs within re_in (the Laplacian's radius, when not re) and their weights there, in
     each row's own room of the list, row i's in idx_in[ptr[i]:stop[i]] (same order), so that the
     PPE loops over its own neighbours only. That write is unconditional and its count steps by the
-    test: no branch on the distance."""
+    test: no branch on the distance. With nd_s: the number density and neighbour count (all kinds)
+    at the free-surface rule's radius re_s (mps/surface/count.py) in the same pass, branch-free too
+    (a branch on 2.1 l0 in a 4 l0 list took 1.6-1.9 times as long; a pass of its own, branch-free,
+    two thirds of this pass's time: docs/performance.md)."""
     for i in prange(n_rows):
         s = 0.0
         touched = 0
         c = ptr[i]
+        s_s = 0.0
+        c_s = 0
         for k in range(ptr[i], ptr[i + 1]):
             j = idx[k]
             r = dist(x, y, i, j)
             w = weight(r, re)
             w_pair[k] = w
             s += w
+            if nd_s is not None:
+                s_s += weight(r, re_s)
+                c_s += r <= re_s
             if kind[j] == FLUID and r <= re and (r <= touch or y[j] >= y[i]):
                 touched = 1
             if idx_in is not None:
@@ -43,6 +51,9 @@ def number_density(x, y, kind, n_rows, ptr, idx, re, out, wet, w_pair, re_in=0.0
         wet[i] = touched
         if stop is not None:
             stop[i] = c
+        if nd_s is not None:
+            nd_s[i] = s_s
+            count_s[i] = c_s
 
 
 @njit(cache=True, parallel=True)

@@ -36,20 +36,26 @@ class Pressure:
         surface. A p = 0 wall next to squeezed water would pull it into the bed, as seen
         at the flume's shoreline."""
         n = P.n_owned
+        m = self.case["mps"]
         wet = self.scratch.get("wet", n, np.int8)
+        # the density and count rule (mps/surface/count.py) takes its radius's sums from the density pass
+        two_criteria = not (m["surface_scan"] > 0 or m["surface_asymmetry"] > 0
+                            or (self.re_s == self.re_n and m["count_ratio"] == 0))
+        ns = self.scratch.get("n_surface", n, np.float64) if two_criteria else None
+        cnt = self.scratch.get("count_surface", n, np.int64) if two_criteria else None
         # pair weights at re_n, reused by the PPE (same radius) and the gradient at these positions
         self.w_pair = self.scratch.get("w_pair", idx.size, np.float64)
         if self.re_l == self.re_n:   # the PPE reuses these weights
             kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair,
-                                   touch=self.touch)
+                                   touch=self.touch, re_s=self.re_s, nd_s=ns, count_s=cnt)
         else:                        # and the pairs within re_l, with their weights, for the PPE
             self.lap_idx = self.scratch.get("lap_idx", idx.size, idx.dtype)
             self.w_lap = self.scratch.get("w_lap", idx.size, np.float64)
             self.lap_stop = self.scratch.get("lap_stop", n, ptr.dtype)
             kernels.number_density(P.x, P.y, P.kind, n, ptr, idx, self.re_n, P.n, wet, self.w_pair,
-                                   self.re_l, self.lap_idx, self.w_lap, self.lap_stop, self.touch)
+                                   self.re_l, self.lap_idx, self.w_lap, self.lap_stop, self.touch,
+                                   self.re_s, ns, cnt)
         solved = np.zeros(P.size, np.int8)
-        m = self.case["mps"]
         if m["surface_scan"] > 0:
             surface_scan.unknowns(P.x, P.y, P.kind, P.n, wet, self.beta * self.n0, n, ptr, idx, self.re_n,
                                   m["surface_scan"] * self.l0, solved)
@@ -62,9 +68,6 @@ class Pressure:
         elif self.re_s == self.re_n and m["count_ratio"] == 0:
             surface_density.unknowns(P.kind, P.n, wet, self.beta * self.n0, n, solved)
         else:
-            ns = self.scratch.get("n_surface", n, np.float64)
-            cnt = self.scratch.get("count_surface", n, np.int64)
-            surface_count.surface_density(P.x, P.y, P.kind, n, ptr, idx, self.re_s, ns, cnt)
             surface_count.unknowns_two_criteria(P.kind, ns, cnt, wet, self.beta * self.n0_s,
                                              self.count_min if m["count_ratio"] > 0 else np.inf, n, solved)
         return solved

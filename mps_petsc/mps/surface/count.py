@@ -3,27 +3,12 @@
 A fluid particle is on the surface only when its number density at the surface radius is under
 beta n0 and it also has fewer neighbours than count_min there (the pair of tests of Lee et al.
 2011, kept by PolyMPS). At 2.1 l0 a settled lattice's second row already reads n/n0 = 0.99, so only
-the top row is Dirichlet, where the density at 4 l0 makes three rows p = 0.
+the top row is Dirichlet, where the density at 4 l0 makes three rows p = 0. The density and count at
+re_s come from the density pass (mps/kernels.py number_density, its nd_s and count_s).
 """
-from numba import njit, prange
+from numba import njit
 
-from ..weights import dist, weight
 from ...particles import FLUID, WALL
-
-
-@njit(cache=True, parallel=True)
-def surface_density(x, y, kind, n_rows, ptr, idx, re, nd, count):
-    """Number density and neighbour count (all kinds) of each row at radius re."""
-    for i in prange(n_rows):
-        s = 0.0
-        c = 0
-        for k in range(ptr[i], ptr[i + 1]):
-            r = dist(x, y, i, idx[k])
-            if r <= re:
-                s += weight(r, re)
-                c += 1
-        nd[i] = s
-        count[i] = c
 
 
 @njit(cache=True)

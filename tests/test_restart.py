@@ -440,3 +440,34 @@ def test_checkpoint_carries_the_guards_counters(tmp_path):
     assert fresh.wall_return_sums.tolist() == [2.0, 0.1, -0.3]
     assert fresh.close_pair_sums.tolist() == [7.0, 0.0125]
     assert fresh.wall_returns()["count"] == 2 and fresh.close_pairs() == {"count": 7, "mean_shift_l0": 0.0125 / 7 / 0.1}
+
+
+# adaptive steps at their Courant limit, not landing on the 2 ms sample times (measure/resample.py)
+FREE = ["--set", "time.adaptive=true", "--set", "time.dt=0.002", "--set", "time.courant_max=0.2",
+        "--set", "time.land_on_samples=false"]
+
+
+def test_steps_off_the_sample_times_resume_bit_for_bit(DAM, tmp_path):
+    """A checkpoint between two samples carries the last step's probe reading: the run resumed after
+    SIGTERM interpolates its first samples from it and repeats the uninterrupted run bit for bit.
+    Measured: 51 steps to END against 58 for steps landing on every sample."""
+    whole, landed, d = tmp_path / "whole", tmp_path / "landed", tmp_path / "run"
+    ok(run(DAM, whole, "--end-time", END, *FREE, ranks=1))
+    ok(run(DAM, landed, "--end-time", END, *FREE[:-2], ranks=1))
+    assert summary(whole)["steps"] < 0.95 * summary(landed)["steps"]
+    # the same surge, sampled at the same times: the front within 0.1 l0 (measured 0.73 mm, 0.05 l0;
+    # the base pressure is not compared: the landed steps' lengths alternate, 2 then 1 ms, and their
+    # pressure jumps with them, 1.7 to 4.9 to 0.4 kPa in three samples, where the free steps' is smooth)
+    fa, fb = read_probes(landed / "probes.h5"), read_probes(whole / "probes.h5")
+    assert np.array_equal(fa["time"], fb["time"])
+    assert np.abs(fa["front"] - fb["front"]).max() < 0.1 * 0.0146
+    p = popen(DAM, d, *FREE, *INTERRUPTED)
+    wait_for_checkpoint(p, d, after=0.02)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 143, err
+    t = checkpoint_t(d)
+    samples = read_probes(d / "probes.h5")["time"]
+    assert t < HALF and samples[-1] <= t
+    ok(run(DAM, d, "--end-time", END, "--restart", *FREE))
+    assert largest_difference(whole, d) == 0.0

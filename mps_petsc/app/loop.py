@@ -11,6 +11,7 @@ import numpy as np
 from mpi4py import MPI
 
 from ..case import budget
+from ..measure.resample import Resampler
 from ..output import checkpoint
 from ..output.atomic import write_json_atomic
 from ..output.keeper import Keeper
@@ -119,20 +120,26 @@ def run(case, opts, comm):
             probes_w.flush(sync=True)
             snaps.sync()
 
+    # steps that do not land on the sample times: the record interpolated between them (rank 0)
+    resampler = Resampler(sim.sample_interval, probes_w.n_samples, loop.get("last_reading")) \
+        if rank == 0 and sim.adaptive and not sim.lands else None
     keeper = Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
                     flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
                                             "peak_t": peak_t.tolist(),
-                                            "probe_samples": probes_w.n_samples if rank == 0 else None})
+                                            "probe_samples": probes_w.n_samples if rank == 0 else None,
+                                            "last_reading": resampler.state() if resampler else None})
     if restart:
         keeper.note_restart(header, loop, end)
 
     def sample():
-        s = sim.probes.sample(sim.parts)
-        if s is not None:
-            probes_w.append(sim.t, *s)
+        reading = sim.probes.sample(sim.parts)
+        if reading is None:
+            return
+        for t, s in resampler.add(sim.t, reading) if resampler else [(sim.t, reading)]:
+            probes_w.append(t, *s)
             values = np.concatenate([s[0], s[1]])
             up = values > peaks
-            peaks[up], peak_t[up] = values[up], sim.t
+            peaks[up], peak_t[up] = values[up], t
 
     def snapshot():
         fields = sim.gather_particles()

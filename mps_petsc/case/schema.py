@@ -133,6 +133,9 @@ SCHEMA = {
         # choose each step's dt from the fastest particle (Courant) and the viscous limit, landing on
         # every probe sample time so the records stay uniform
         "adaptive":    Key(bool, False),
+        # false: adaptive steps run at their limit and the probes' samples are interpolated between
+        # the steps around them (measure/resample.py): fewer steps where the limit is 1-2 samples long
+        "land_on_samples": Key(bool, True),
     },
     "solver": {
         "options": Key(str, ""),           # PETSc options; the command line wins

@@ -60,6 +60,7 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
         tc = case["time"]
         self.dt, self.rho = tc["dt"], ph["rho"]
         self.dt_max, self.adaptive, self.courant_target = tc["dt"], tc["adaptive"], tc["courant_max"]
+        self.lands = tc["land_on_samples"]   # adaptive steps end on every probe sample time
         # probe rows every probe_every steps of dt_max; adaptive steps land on these times
         self.sample_interval = case["output"]["probe_every"] * tc["dt"]
         self.samples_done = 0

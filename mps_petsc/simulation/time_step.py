@@ -23,14 +23,18 @@ class TimeStep:
         return self.step_no >= math.ceil(end / self.dt_max - 1e-9)
 
     def due_sample(self):
-        """Whether this step ends on a probe sample time."""
-        return self.sampled if self.adaptive else self.step_no % self.case["output"]["probe_every"] == 0
+        """Whether the probes read this step: one that ends on a sample time, or every step when the
+        adaptive step does not land on them (the record is interpolated, measure/resample.py)."""
+        if not self.adaptive:
+            return self.step_no % self.case["output"]["probe_every"] == 0
+        return self.sampled or not self.lands
 
     def _choose_dt(self, end):
         """Adaptive dt: keep the Courant number at the fastest speed (last step's, plus what gravity
         adds in one step) under courant_max and dt under the viscous limit, and split what is left
-        to the next sample time (or the end) into equal steps, so records stay uniform."""
-        mark = min((self.samples_done + 1) * self.sample_interval, end)
+        to the next sample time (or the end) into equal steps, so records stay uniform. Without
+        time.land_on_samples only the end is landed on: the last two steps before it share what is left."""
+        mark = min((self.samples_done + 1) * self.sample_interval, end) if self.lands else end
         left = mark - self.t
         # the fastest particle may gain g dt in the step itself: (v + g dt) dt = C l0 (g dt_max in place
         # of g dt made a large time.dt alone shrink the first steps below the floor, still water too)
@@ -44,5 +48,8 @@ class TimeStep:
             raise RunError(f"step {self.step_no + 1}, t = {self.t:.5f} s: the adaptive time step would fall to "
                            f"{limit:.3g} s, below {DT_FLOOR:g} of time.dt = {self.dt_max:g} s ({why})")
         parts = max(1, math.ceil(left / limit - 1e-9))
+        if parts > 2 and not self.lands:
+            self.dt = limit
+            return None
         self.dt = left / parts
         return mark if parts == 1 else None

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from mps_petsc.measure.resample import Resampler
+from mps_petsc.measure.resample import Resampler, samples_passed
 
 
 def reading(t):
@@ -59,3 +59,12 @@ def test_the_record_continues_from_a_checkpoint_bit_for_bit():
         assert ta == tb
         for x, y in zip(a, b):
             assert (x is None and y is None) or np.array_equal(x, y)
+
+
+def test_no_sample_is_stamped_after_the_step():
+    """175 x 0.002 is 0.35000000000000003: a run that ends at 0.35 s records no sample past its end,
+    which a restart from its checkpoint (samples up to t) would find missing."""
+    r = Resampler(0.002, 175, {"t": 0.349, "reading": [[1.0], [0.0], None, None, None]})
+    assert r.add(0.35, (np.array([2.0]), np.array([0.0]), None, None, None)) == []
+    assert samples_passed(0.35, 0.002) == 174 and samples_passed(0.35000000000000003, 0.002) == 175
+    assert samples_passed(0.0039999999, 0.002) == 1 and samples_passed(0.0, 0.002) == 0

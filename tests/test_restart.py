@@ -471,3 +471,17 @@ def test_steps_off_the_sample_times_resume_bit_for_bit(DAM, tmp_path):
     assert t < HALF and samples[-1] <= t
     ok(run(DAM, d, "--end-time", END, "--restart", *FREE))
     assert largest_difference(whole, d) == 0.0
+
+
+@pytest.mark.parametrize("first, then", [(FREE[:-2], FREE), (FREE, FREE[:-2])])
+def test_a_run_may_switch_landing_at_a_restart(DAM, tmp_path, first, then):
+    """time.land_on_samples is one of the keys a restart may change: a landed checkpoint goes on with
+    free steps from a reading taken at the checkpoint, a free one lands on the sample times after
+    it; either way the record stays uniform and follows the uninterrupted landed run."""
+    landed, d = tmp_path / "landed", tmp_path / "run"
+    ok(run(DAM, landed, "--end-time", END, *FREE[:-2], ranks=1))
+    ok(run(DAM, d, "--end-time", HALF, *first, ranks=1))
+    ok(run(DAM, d, "--end-time", END, "--restart", *then, ranks=1))
+    fa, fb = read_probes(landed / "probes.h5"), read_probes(d / "probes.h5")
+    assert np.array_equal(fa["time"], fb["time"])
+    assert np.abs(fa["front"] - fb["front"]).max() < 0.1 * 0.0146

@@ -150,6 +150,8 @@ def run(case, opts, comm):
         sample()
         snapshot()
         next_snap += interval
+    elif sim.adaptive and not sim.lands and loop.get("last_reading") is None:
+        sample()   # a checkpoint of steps that landed: the reading its next samples start from
     startup = time.perf_counter() - t_start
     comm.Barrier()
     t_loop = time.perf_counter()

@@ -27,10 +27,11 @@ class Resampler:
                                           for v in last["reading"]))
 
     def add(self, t, reading):
-        """The samples (time, reading) due up to this step at time t, interpolated from the last step."""
+        """The samples (time, reading) due up to this step at time t, interpolated from the last step.
+        Only marks at or before t: a restart keeps the samples up to its checkpoint's time."""
         rows = []
         tol = 1e-9 * self.interval
-        while self.recorded * self.interval <= t + tol:
+        while self.recorded * self.interval <= t:
             mark = self.recorded * self.interval
             if self.last is None or mark >= t - tol:   # this step's own reading (the first, or landed on)
                 rows.append((mark, reading))
@@ -49,3 +50,13 @@ class Resampler:
         t, reading = self.last
         return {"t": t, "reading": [v.tolist() if isinstance(v, np.ndarray) else v for v in reading]}
 
+
+
+def samples_passed(t, interval):
+    """The last sample time's number k (k interval <= t): the sample times a run at t has passed."""
+    k = int(t // interval)
+    while (k + 1) * interval <= t:
+        k += 1
+    while k > 0 and k * interval > t:
+        k -= 1
+    return k

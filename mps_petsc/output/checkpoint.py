@@ -29,9 +29,10 @@ from ..particles import FIELDS, Particles
 NAME = "checkpoint.h5"
 FORMAT = 2  # 2: the particles' positions at the last halo build (bx, by)
 # keys that may change between the segments of one run: they alter no result already computed (where
-# to stop, how often to checkpoint, how often to rebuild the preconditioner: the answer within rtol)
+# to stop, how often to checkpoint, how often to rebuild the preconditioner: the answer within rtol;
+# whether adaptive steps land on the sample times)
 FREE_KEYS = (("time", "end"), ("output", "checkpoint_interval"), ("solver", "pc_reuse"),
-             ("solver", "pc_rebuild_growth"), ("solver", "pc_radius"))
+             ("solver", "pc_rebuild_growth"), ("solver", "pc_radius"), ("time", "land_on_samples"))
 
 
 def case_hash(case):

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..case.budget import REBUILD_DISTANCE, halo_columns
 from ..measure.probes import Probes
+from ..measure.resample import samples_passed
 from ..mps import kernels, weights
 from ..mps.collision import close_pair_shifts, collision
 from ..mps.gradient import pressure as gradient
@@ -231,6 +232,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
             self.samples_done += int(self.sampled)
+            if self.adaptive and not self.lands:   # the sample times passed (a landed continuation goes on from them)
+                self.samples_done = samples_passed(self.t, self.sample_interval)
             self.dt_min = min(self.dt_min, dt)
             self.step_no += 1
             self._check(P, "correction", self.t, self.step_no)

@@ -38,7 +38,10 @@ def warm_up():
                                 1.0, np.zeros((3, n)))
     wet = np.zeros(n, np.int8)
     w_pair = np.empty(idx.size)
-    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair)
+    # the signatures the run's calls make (simulation/pressure.py): numba types an argument left out
+    # apart from one given, even as None
+    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair, touch=0.25, re_s=0.15, nd_s=None,
+                           count_s=None)
     col = np.arange(n, dtype=INT_TYPE)
     solved = np.zeros(n, np.int8)
     surface_density.unknowns(kind, nd, wet, 1.0, n, solved)
@@ -46,7 +49,8 @@ def warm_up():
     assemble(x, y, kind, rows, ptr, idx, 0.25, 1.0, col, solved, 1.0, 0, n // 2)
     assemble(x, y, kind, rows, ptr, idx, 0.21, 1.0, col, solved, 1.0, 0, n // 2, None, w_pair)
     lap_idx, w_lap, stop = np.empty_like(idx), np.empty(idx.size), np.empty(n, ptr.dtype)
-    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair, 0.15, lap_idx, w_lap, stop)
+    kernels.number_density(x, y, kind, n, ptr, idx, 0.21, nd, wet, w_pair, 0.15, lap_idx, w_lap, stop, 0.25, 0.15,
+                           None, None)
     assemble(x, y, kind, rows, ptr, lap_idx, 0.15, 1.0, col, solved, 1.0, 0, n // 2, None, w_lap, stop=stop)
     density_source.ppe_source(rows, kind, solved, nd, 1.0, 1.0, p, np.empty(n), np.empty(n), np.zeros(0, np.int8))
     health(x, y, u, v, p, kind, n, x, y, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1e-3, 0.1, np.zeros(6), np.zeros(3, np.int64))

@@ -122,7 +122,7 @@ def run(case, opts, comm):
 
     # steps that do not land on the sample times: the record interpolated between them (rank 0)
     resampler = Resampler(sim.sample_interval, probes_w.n_samples, loop.get("last_reading")) \
-        if rank == 0 and sim.adaptive and not sim.lands else None
+        if rank == 0 and not sim.lands else None
     keeper = Keeper(out, sim, loop, case["output"]["checkpoint_interval"], opts.get("checkpoint_wall"),
                     flush_outputs, lambda: {"next_snap": next_snap, "peaks": peaks.tolist(),
                                             "peak_t": peak_t.tolist(),
@@ -150,7 +150,7 @@ def run(case, opts, comm):
         sample()
         snapshot()
         next_snap += interval
-    elif sim.adaptive and not sim.lands and loop.get("last_reading") is None:
+    elif not sim.lands and loop.get("last_reading") is None:
         sample()   # a checkpoint of steps that landed: the reading its next samples start from
     startup = time.perf_counter() - t_start
     comm.Barrier()

@@ -51,7 +51,6 @@ class Resampler:
         return {"t": t, "reading": [v.tolist() if isinstance(v, np.ndarray) else v for v in reading]}
 
 
-
 def samples_passed(t, interval):
     """The last sample time's number k (k interval <= t): the sample times a run at t has passed."""
     k = int(t // interval)

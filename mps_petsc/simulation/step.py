@@ -61,7 +61,8 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
         tc = case["time"]
         self.dt, self.rho = tc["dt"], ph["rho"]
         self.dt_max, self.adaptive, self.courant_target = tc["dt"], tc["adaptive"], tc["courant_max"]
-        self.lands = tc["land_on_samples"]   # adaptive steps end on every probe sample time
+        # steps end on every probe sample time (fixed steps always do; adaptive ones unless told not to)
+        self.lands = not tc["adaptive"] or tc["land_on_samples"]
         # probe rows every probe_every steps of dt_max; adaptive steps land on these times
         self.sample_interval = case["output"]["probe_every"] * tc["dt"]
         self.samples_done = 0
@@ -232,7 +233,7 @@ class Simulation(TimeStep, Halo, Pressure, Checks, Gather, Spill):
             self.t = landing if landing is not None else self.t + dt
             self.sampled = landing is not None and landing == (self.samples_done + 1) * self.sample_interval
             self.samples_done += int(self.sampled)
-            if self.adaptive and not self.lands:   # the sample times passed (a landed continuation goes on from them)
+            if not self.lands:   # the sample times passed (a landed continuation goes on from them)
                 self.samples_done = samples_passed(self.t, self.sample_interval)
             self.dt_min = min(self.dt_min, dt)
             self.step_no += 1
